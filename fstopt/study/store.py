@@ -2,12 +2,21 @@
 
 Layout under the store root (default ``results/<study name>``):
 
-    cases/<hash>.json            the record: parameters, status, summary metrics, error
+    cases/<hash>.json            the record: parameters, status, summary metrics, error, timing
     cases/<hash>.bands.parquet   band levels (receiver × band), when the study keeps them
+    sweep_timing.json            the per-case timing of the last sweep that computed cases
 
 The JSON record is written last, so a case counts as done only when all its files
 are whole. A killed sweep leaves whole records and, at worst, an orphan table that
 the next run overwrites.
+
+A record's ``timing`` (seconds; absent from records of earlier versions) holds
+the parts of the case's time known when the record is written: ``compute_s``
+(the simulate call), ``queue_s`` (waiting for a free worker) and the overhead
+parts ``prepare_s``, ``dispatch_s``, ``setup_s``, ``finish_s``. A record cannot
+hold the time of its own writing, nor of its return to the runner: those two
+(``commit_s``, ``return_s``) and the total ``overhead_s`` are in
+``sweep_timing.json`` (see :mod:`fstopt.study.runner` for the definitions).
 """
 
 from __future__ import annotations
@@ -51,13 +60,32 @@ class ResultsStore:
 
     def write(self, record: dict[str, Any], bands: pd.DataFrame | None = None) -> None:
         """Store a case: the band table first, the record (the commit mark) last."""
-        self.cases_dir.mkdir(parents=True, exist_ok=True)
-        h = record["case_hash"]
         if bands is not None:
-            tmp = self.bands_path(h).with_suffix(".parquet.tmp")
-            bands.to_parquet(tmp)
-            os.replace(tmp, self.bands_path(h))
-        atomic_write_json(self.record_path(h), record)
+            self.write_bands(record["case_hash"], bands)
+        self.write_record(record)
+
+    def write_bands(self, case_hash: str, bands: pd.DataFrame) -> None:
+        """A case's band table; the case is not done until its record is written after it."""
+        self.cases_dir.mkdir(parents=True, exist_ok=True)
+        tmp = self.bands_path(case_hash).with_suffix(".parquet.tmp")
+        bands.to_parquet(tmp)
+        os.replace(tmp, self.bands_path(case_hash))
+
+    def write_record(self, record: dict[str, Any]) -> None:
+        """A case's record, atomically: the mark that the case is done."""
+        atomic_write_json(self.record_path(record["case_hash"]), record)
+
+    @property
+    def sweep_timing_path(self) -> Path:
+        return self.root / "sweep_timing.json"
+
+    def write_sweep_timing(self, timing: dict[str, Any]) -> None:
+        atomic_write_json(self.sweep_timing_path, timing)
+
+    def sweep_timing(self) -> dict[str, Any] | None:
+        """The timing of the last sweep that computed cases here, if any."""
+        path = self.sweep_timing_path
+        return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
 
     def records(self) -> list[dict[str, Any]]:
         if not self.cases_dir.is_dir():
