@@ -80,12 +80,17 @@ def place_on_site(forces: xr.DataArray, support_points, line: int = 0) -> xr.Dat
 
 
 def receiver_accelerations(site_model, track_response, *, line: int = 0, method: str = "reduced",
-                           sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ):
+                           sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ, coupling: str | None = None):
     """Receiver accelerations of one pass-by.
 
     ``method="reduced"`` (default) convolves through the site's reduced model
     without forming the transfer tensor; ``"direct"`` evaluates the transfer
     functions by direct solves on the FFT bins (the reference, slow).
+
+    ``coupling`` (default: the site's ``site.coupling``): ``"spring_forces"``
+    applies the track's rigid-base spring forces to the invert;
+    ``"slab_in_site"`` first turns them into the forces of slabs standing on
+    their springs on the flexible invert (:mod:`fstopt.site.coupling`).
 
     Returns
     -------
@@ -99,9 +104,21 @@ def receiver_accelerations(site_model, track_response, *, line: int = 0, method:
 
     forces = dynamic_support_forces(track_response, sample_rate_hz=sample_rate_hz)
     forces = place_on_site(forces, site_model.support_points, line=line)
+    if coupling is None:
+        coupling = getattr(site_model.site, "coupling", "spring_forces")
+    n_keep = None
+    if coupling == "slab_in_site":
+        from .site.coupling import coupled_support_forces
+        from .track.slab import slab_modes
+
+        forces = coupled_support_forces(site_model, slab_modes(site_model.track.slab), forces, line=line,
+                                        method=method)
+        n_keep = forces.sizes["time"]  # already zero-padded: the length the default coupling returns
+    elif coupling != "spring_forces":
+        raise ValueError(f"unknown coupling {coupling!r}; use 'spring_forces' or 'slab_in_site'")
     if method == "reduced":
-        return None, reduced_response(site_model, forces, line=line, keep_tail=True)
+        return None, reduced_response(site_model, forces, line=line, keep_tail=True).isel(time=slice(0, n_keep))
     t = forces["time"].values
     freqs = fft_frequencies(len(t), float(t[1] - t[0]))
     transfer = transfer_functions(site_model, freqs, method=method, line=line)
-    return transfer, receiver_response(transfer, forces, keep_tail=True)
+    return transfer, receiver_response(transfer, forces, keep_tail=True).isel(time=slice(0, n_keep))

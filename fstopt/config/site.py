@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_serializer, model_validator
 
 from .base import FstModel, PresetModel
 from .units import DampingRatio, Density, Distance, Frequency, Length, Modulus, quantity
@@ -393,6 +393,21 @@ class Site(PresetModel):
     boundary: Boundary = Field(default_factory=Boundary)
     damping: Damping = Field(default_factory=Damping)
     reduction: Reduction = Field(default_factory=Reduction)
+    coupling: Literal["spring_forces", "slab_in_site"] = Field(
+        "spring_forces",
+        description="how the track loads the site: 'spring_forces' (the track's slabs on a rigid base, their "
+        "steel-spring forces on the invert) or 'slab_in_site' (the seed's: the fastener forces on slabs that "
+        "stand on their springs on the flexible invert); docs/site.md, 'Two couplings'",
+    )
+
+    @model_serializer(mode="wrap")
+    def _omit_default_coupling(self, handler):
+        # The default coupling is left out of dumps, so that the site and case hashes of
+        # every input written before the field existed stay what they were.
+        data = handler(self)
+        if isinstance(data, dict) and data.get("coupling") == "spring_forces":
+            data.pop("coupling")
+        return data
 
     @property
     def elements_per_wavelength(self) -> float:

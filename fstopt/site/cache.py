@@ -30,14 +30,20 @@ def cache_folder(cache_dir=None) -> Path | None:
     return Path(cache_dir)
 
 
-def reduced_path(model) -> Path | None:
-    folder = cache_folder(model._cache_dir)
-    return None if folder is None else folder / f"site-{model.site_hash}.npz"
+def _stem(model, suffix) -> str:
+    return f"site-{model.site_hash}" if not suffix else f"site-{model.site_hash}-{suffix}"
 
 
-def basis_path(model) -> Path | None:
+def reduced_path(model, suffix: str | None = None) -> Path | None:
+    """File of the reduced model; ``suffix`` names a further reduced model of the same site
+    (e.g. ``supports-line0``), kept beside the default one under its own name."""
     folder = cache_folder(model._cache_dir)
-    return None if folder is None else folder / f"site-{model.site_hash}-basis.npy"
+    return None if folder is None else folder / f"{_stem(model, suffix)}.npz"
+
+
+def basis_path(model, suffix: str | None = None) -> Path | None:
+    folder = cache_folder(model._cache_dir)
+    return None if folder is None else folder / f"{_stem(model, suffix)}-basis.npy"
 
 
 def _atomic(path: Path, write) -> None:
@@ -53,27 +59,27 @@ def _atomic(path: Path, write) -> None:
         raise
 
 
-def save_reduced(model, reduced: ReducedModel, *, with_basis: bool = True) -> Path | None:
-    """Write ``reduced`` (and its basis, as float32) under the model's hash."""
-    path = reduced_path(model)
+def save_reduced(model, reduced: ReducedModel, *, with_basis: bool = True, suffix: str | None = None) -> Path | None:
+    """Write ``reduced`` (and its basis, as float32) under the model's hash (and ``suffix``)."""
+    path = reduced_path(model, suffix)
     if path is None:
         return None
     arrays = reduced.to_arrays()
     _atomic(path, lambda fh: np.savez(fh, **arrays))
     if with_basis and reduced.basis is not None:
-        bpath = basis_path(model)
+        bpath = basis_path(model, suffix)
         _atomic(bpath, lambda fh: np.save(fh, np.asarray(reduced.basis, dtype=np.float32)))
     return path
 
 
-def load_reduced(model) -> ReducedModel | None:
-    """The cached reduced model of ``model``, or None. The basis is memory-mapped if present."""
-    path = reduced_path(model)
+def load_reduced(model, suffix: str | None = None) -> ReducedModel | None:
+    """The cached reduced model of ``model`` (or its ``suffix`` model), or None. The basis is memory-mapped if present."""
+    path = reduced_path(model, suffix)
     if path is None or not path.is_file():
         return None
     with np.load(path) as data:
         reduced = ReducedModel.from_arrays({k: data[k] for k in data.files})
-    bpath = basis_path(model)
+    bpath = basis_path(model, suffix)
     if bpath is not None and bpath.is_file():
         reduced.basis = np.load(bpath, mmap_mode="r")
     return reduced

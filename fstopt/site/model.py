@@ -51,6 +51,9 @@ class SiteModel:
     valid_up_to_hz
         The lowest near-field validity over all materials: transfer functions
         above it are not resolved.
+    track
+        The :class:`~fstopt.config.track.Track` the site carries (its slabs stand
+        on the invert in the ``slab_in_site`` coupling).
     """
 
     site: object
@@ -66,6 +69,7 @@ class SiteModel:
     valid_up_to_hz: float = 0.0
     site_hash: str = ""
     timings_s: dict = field(default_factory=dict)
+    track: object = field(default=None, repr=False)
     _reduced: object = field(default=None, repr=False)
     _cache_dir: object = field(default=None, repr=False)
 
@@ -320,7 +324,8 @@ def site_hash(site, layout: pd.DataFrame) -> str:
 
     payload = json.dumps(
         {
-            "site": site.model_dump(mode="json"),
+            # The coupling chooses how forces reach the site, not the site: it is left out.
+            "site": site.model_dump(mode="json", exclude={"coupling"}),
             "layout": np.round(layout[["line", "slab", "section", "side", "x_m", "y_m"]].to_numpy(float), 9).tolist(),
             "version": __version__,
             "model": 1,
@@ -382,7 +387,8 @@ def build_site(site, track, *, cache_dir=None, progress: bool = True, reduce: bo
     model = SiteModel(
         site=site, track_layout=layout, geometry=geom, mesh=mesh, free_dofs=free, support_points=supports,
         receivers=receivers, support_loads=S[:, free].T.tocsc(), receiver_loads=Rr[:, free].T.tocsc(),
-        validity=validity, valid_up_to_hz=valid, site_hash=site_hash(site, layout), _cache_dir=cache_dir,
+        validity=validity, valid_up_to_hz=valid, site_hash=site_hash(site, layout), track=track,
+        _cache_dir=cache_dir,
     )
     model.timings_s["mesh"] = time.perf_counter() - t0
     if progress:

@@ -600,6 +600,13 @@ def reduce_matrices(K, M, C, receiver_loads, support_loads, frequency_range_hz, 
     return red
 
 
+def reduction_range_hz(site) -> tuple[float, float]:
+    """The band a site's reduced models are built for: reduction.min_frequency to a sixth-octave
+    above the mesh frequency (at least an octave and a sixth above the lower end)."""
+    s = site.reduction
+    return float(s.min_frequency), 2.0 ** (1.0 / 6.0) * max(site.mesh.max_frequency, s.min_frequency * 2.0)
+
+
 def reduce_site(model, *, progress: bool = False) -> ReducedModel:
     """The reduced model of a site, from the cache if present, else built and cached."""
     from .cache import load_reduced, save_reduced
@@ -610,12 +617,12 @@ def reduce_site(model, *, progress: bool = False) -> ReducedModel:
             print(f"site {model.site_hash}: reduced model read from the cache ({cached.size} unknowns)")
         return cached
     s = model.site.reduction
-    f_hi = 2.0 ** (1.0 / 6.0) * max(model.site.mesh.max_frequency, s.min_frequency * 2.0)
+    f_lo, f_hi = reduction_range_hz(model.site)
     if progress:
         print(f"site {model.site_hash}: reducing {model.n_dofs} unknowns over {s.min_frequency:g}-{f_hi:.1f} Hz")
     m = model.matrices
     red = reduce_matrices(
-        m.stiffness, m.mass, m.damping, model.receiver_loads, model.support_loads, (s.min_frequency, f_hi),
+        m.stiffness, m.mass, m.damping, model.receiver_loads, model.support_loads, (f_lo, f_hi),
         moments=s.moments, initial_points=s.initial_points, max_points=s.max_points, tolerance=s.tolerance,
         progress=progress,
     )
