@@ -127,17 +127,33 @@ def _show(value) -> str:
 
 
 def _estimate(store, n_todo: int, workers: int) -> str:
-    """Estimated time from this study's stored cases (the only honest basis there is)."""
-    times = [r["wall_time_s"] for r in store.records() if r.get("status") == "ok" and "wall_time_s" in r]
-    if n_todo == 0:
-        return "nothing to run: every case is stored"
-    if not times:
-        return f"{n_todo} cases to run; time estimate available once a case of this study has run"
+    """Estimated time from this study's stored cases (the only honest basis there is).
+
+    Per case: the median compute time (the simulate call) of the stored records,
+    or their whole wall time for records written before cases were timed. The
+    cases run in rounds of ``workers``; a site model not yet in the cache is extra.
+    """
+    import math
     import statistics
 
-    per_case = statistics.median(times)
-    return f"{n_todo} cases to run: about {per_case * n_todo / max(workers, 1) / 60:.1f} min on {workers} workers " \
-           f"(median {per_case:.1f} s per stored case)"
+    if n_todo == 0:
+        return "nothing to run: every case is stored"
+    records = [r for r in store.records() if r.get("status") == "ok"]
+    timed = [r["timing"]["compute_s"] for r in records if "compute_s" in r.get("timing", {})]
+    older = [r["wall_time_s"] for r in records if "compute_s" not in r.get("timing", {}) and "wall_time_s" in r]
+    if not timed and not older:
+        return f"{n_todo} cases to run; time estimate available once a case of this study has run"
+    per_case = statistics.median(timed + older)
+    if not older:
+        source = f"median compute time of {len(timed)} stored cases"
+    elif not timed:
+        source = f"median wall time of {len(older)} stored cases"
+    else:
+        source = f"median time of {len(timed) + len(older)} stored cases ({len(older)} of them older records: wall time)"
+    workers = max(workers, 1)
+    rounds = math.ceil(n_todo / workers)
+    return (f"{n_todo} cases to run: about {per_case * rounds / 60:.1f} min on {workers} workers "
+            f"({rounds} round{'s' if rounds != 1 else ''} of {per_case:.1f} s, the {source}; a site model not in the cache is extra)")
 
 
 def _cmd_presets(args) -> int:
