@@ -1,8 +1,7 @@
 """Lateral and torsional rail motion, and the spatial contact hook.
 
-A stand-in contact written here (same signature as the spatial contact) puts a
-constant lateral force, vertical force and torque on each rail; the rails'
-quasi-static lateral deflection and roll are compared with an independent
+The constant-load law of the loop puts a constant lateral force, vertical force
+and torque on each rail; the rails' quasi-static lateral deflection and roll are compared with an independent
 finite-element model of a rail bending laterally and twisting on fasteners
 that hold its foot. Then the real spatial car and contact run through the loop.
 """
@@ -11,33 +10,17 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from numba import njit
 
 from fstopt.config.scenario import Scenario
 from fstopt.config.track import Track
 from fstopt.dynamics import build_coupled, prepare, simulate_system, simulate_track, static_state
+from fstopt.dynamics.loop import CONTACT_LAWS
+from fstopt.dynamics.wheel_contact import constant_rail_loads
 from fstopt.track.model import build_track
 from fstopt.vehicle.simple import moving_force_system
 from fstopt.vehicle.system import GRAVITY_M_S2
 
 Q, P, M_T = 2.0e4, 6.0e4, 1.5e3  # N, N, N·m on the right rail (rail 1); mirrored on the left
-
-
-@njit
-def standin_contact(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record):
-    for w in range(rail_q.shape[0]):
-        for c in range(5):
-            wheel_force[w, c] = 0.0
-        for r in range(rail_q.shape[1]):
-            sign = -1.0 if r == 0 else 1.0  # outward on both rails
-            rail_force[w, r, 0] = sign * params[w, 0]
-            rail_force[w, r, 1] = params[w, 1]
-            rail_force[w, r, 2] = sign * params[w, 2]
-            record[w, r, 0] = params[w, 1]
-            record[w, r, 1] = params[w, 1]
-            record[w, r, 2] = sign * params[w, 0]
-            for c in range(3, 6):
-                record[w, r, c] = 0.0
 
 
 def fe_lateral_torsion(length, fastener_x, track, load_x, h):
@@ -81,7 +64,9 @@ def lateral_run(n_modes):
     veh = moving_force_system([P], [x0], 0.25, n_wheels=2)
     system = build_coupled(tm, veh, None, track, (x0, x0 + 0.3))
     params = np.array([[Q, P, M_T]])
-    system = replace(system, contact=standin_contact, Veh=system.Veh._replace(params=params, rail_velocity=1))
+    # constant loads in three directions (law 2): Q outward, P down, M_T outward on each rail
+    system = replace(system, contact=constant_rail_loads,
+                     Veh=system.Veh._replace(params=params, rail_velocity=1, law=CONTACT_LAWS.index(constant_rail_loads)))
     res = simulate_system(system, 1.2, 1e-4, output_step_s=1e-3, rail_points_m=[point], policy="adapt")
     return track, tm, res, point, x0
 

@@ -11,7 +11,7 @@ from ..track.dst import sine_plan
 from ..track.model import TrackModel
 from ..vehicle.system import VehicleSystem
 from . import wheel_contact
-from .loop import IrregularityArrays, Recorder, TrackArrays, VehicleArrays, Work, evaluate
+from .loop import CONTACT_LAWS, IrregularityArrays, Recorder, TrackArrays, VehicleArrays, Work, evaluate
 
 #: Meaning of ``Recorder.extremes``.
 EXTREMES = (
@@ -32,10 +32,8 @@ def contact_law(vehicle: VehicleSystem, track_config=None):
         return wheel_contact.vertical_contact, wheel_contact.moving_force_parameters(vehicle)
     if vehicle.kind in ("sprung_mass", "vertical"):
         return wheel_contact.vertical_contact, wheel_contact.hertz_parameters(vehicle)
-    try:
-        from ..contact import spatial as spatial_contact
-    except ImportError as exc:
-        raise NotImplementedError(f"the spatial wheel/rail contact is not available: {exc}") from None
+    from ..contact import spatial as spatial_contact
+
     params = np.ascontiguousarray(spatial_contact.contact_parameters(vehicle, track_config), dtype=float)
     return spatial_contact.wheel_rail_forces, params
 
@@ -101,6 +99,7 @@ class CoupledSystem:
         nf = max(self.track.n_fasteners, 1)
         nw = max(self.vehicle.n_wheelsets, 1)
         nr = self.track.n_rails
+        n_sets = (3 if self.track.spatial else 1) * nr  # (direction, rail) modal blocks
         z2 = lambda: np.zeros((2, nf))  # noqa: E731
         return Work(
             fold_a=z2(), fold_b=z2(), g=z2(), b=z2(), fast_v=z2(), fast_l=z2(), fast_r=z2(), tmp=z2(),
@@ -114,7 +113,8 @@ class CoupledSystem:
             slab_y=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
             slab_y2=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
             sine_table=np.zeros((self.track.n_modes, nw)), rail_modal=np.zeros((12, self.track.n_modes)),
-            rail_at_wheel=np.zeros((12, nw)),
+            rail_at_wheel=np.zeros((12, nw)), wheel_load=np.zeros((nw, n_sets)),
+            modal_load=np.zeros((self.track.n_modes, n_sets)),
         )
 
     def forces(self, t: float, X: np.ndarray, V: np.ndarray, work: Work | None = None) -> tuple[np.ndarray, Work]:
@@ -122,7 +122,7 @@ class CoupledSystem:
         w = work if work is not None else self.work()
         F = np.zeros(self.n_total)
         evaluate(float(t), np.ascontiguousarray(X, dtype=float), np.ascontiguousarray(V, dtype=float), F,
-                 self.T, self.Veh, self.Irr, w, self.contact)
+                 self.T, self.Veh, self.Irr, w)
         return F, w
 
     def empty_recorder(self, n_out: int = 1, **kw) -> Recorder:
@@ -232,7 +232,7 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
     ws[ws >= 0] += n_track
     span = vehicle.contact_semi_span_m
     wheel_y = np.stack([-span, span], axis=1) if nr == 2 else np.zeros((vehicle.n_wheelsets, 1))
-    Veh = _vehicle_arrays(n_track, nv, vehicle, minv, ws, wheel_y, params)
+    Veh = _vehicle_arrays(n_track, nv, vehicle, minv, ws, wheel_y, params, law)
     if run_x_range_m is None:
         run_x_range_m = (float(vehicle.wheelset_x0_m.min()), float(vehicle.wheelset_x0_m.max()))
     irr = irregularity_arrays(irregularity, *run_x_range_m)
@@ -247,7 +247,7 @@ def _mean_inv_mass(track: TrackModel) -> np.ndarray:
     return out
 
 
-def _vehicle_arrays(n_track, nv, vehicle, minv, ws, wheel_y, params) -> VehicleArrays:
+def _vehicle_arrays(n_track, nv, vehicle, minv, ws, wheel_y, params, law) -> VehicleArrays:
     kp, ki, kv = _csr(vehicle.stiffness) if nv else _empty_csr()
     cp, ci, cv = _csr(vehicle.damping) if nv else _empty_csr()
     mp, mi, mv = _csr(minv) if nv else _empty_csr()
@@ -259,7 +259,7 @@ def _vehicle_arrays(n_track, nv, vehicle, minv, ws, wheel_y, params) -> VehicleA
         wheel_y=np.ascontiguousarray(wheel_y, dtype=float), params=np.ascontiguousarray(params, dtype=float),
         rail_velocity=int(vehicle.kind == "spatial"), rail_roll_rate=0, creep_dt=0.0,
         profile_only=int(bool(np.all(vehicle.wheelset_dofs[:, 2] < 0))),
-        wheel_radius=np.ascontiguousarray(vehicle.wheel_radius_m, dtype=float),
+        wheel_radius=np.ascontiguousarray(vehicle.wheel_radius_m, dtype=float), law=CONTACT_LAWS.index(law),
     )
 
 

@@ -29,11 +29,13 @@ from numba import njit
 
 
 def _drop_stale_cache() -> None:
-    """Numba keys a cached function on its own file only: a change in the sine transforms it
-    compiles in would go unnoticed. Keep a hash of both files beside the cache and clear the
-    loop's cache entries when it changes."""
+    """Numba keys a cached function on its own file only: a change in the sine transforms or the
+    contact laws it compiles in would go unnoticed. Keep a hash of those files beside the cache
+    and clear the loop's cache entries when it changes."""
     here = Path(__file__).resolve()
-    deps = (here, here.parent.parent / "track" / "dst.py")
+    package = here.parent.parent
+    deps = (here, package / "track" / "dst.py", here.parent / "wheel_contact.py",
+            *sorted((package / "contact").glob("*.py")))
     try:
         stamp = hashlib.sha1(b"".join(p.read_bytes() for p in deps)).hexdigest()
         cache = here.parent / "__pycache__"
@@ -49,7 +51,12 @@ def _drop_stale_cache() -> None:
 
 _drop_stale_cache()
 
+from ..contact.spatial import wheel_rail_forces  # noqa: E402
 from ..track.dst import adjoint_pair, forward_pair, unfold_add  # noqa: E402
+from .wheel_contact import constant_rail_loads, vertical_contact  # noqa: E402
+
+#: The contact laws the loop is compiled with, by their index in ``VehicleArrays.law``.
+CONTACT_LAWS = (vertical_contact, wheel_rail_forces, constant_rail_loads)
 
 
 class TrackArrays(NamedTuple):
@@ -112,6 +119,7 @@ class VehicleArrays(NamedTuple):
     profile_only: int  # 1: both wheels see the mean vertical irregularity (vehicles without wheelset roll)
     creep_dt: float  # > 0: treat the creep coupling to the rail head implicitly over this step
     wheel_radius: np.ndarray  # (n_w,)
+    law: int  # contact law: index in CONTACT_LAWS (0 vertical, 1 spatial, 2 constant loads in 3 directions)
 
 
 class IrregularityArrays(NamedTuple):
@@ -159,6 +167,8 @@ class Work(NamedTuple):
     sine_table: np.ndarray  # (n_modes, n_w): sin(kθ_w) at the current instant (wheel_state → wheel_forces)
     rail_modal: np.ndarray  # (12, n_modes): rail modal displacements, velocities (then wheel forces by mode)
     rail_at_wheel: np.ndarray  # (12, n_w)
+    wheel_load: np.ndarray  # (n_w, n_sets): wheel/rail force per [dir × rail] set
+    modal_load: np.ndarray  # (n_modes, n_sets): the same on the rail modes
 
 
 class Recorder(NamedTuple):
@@ -221,23 +231,32 @@ def _hermite(values, slopes, x0, dx, ch, x):
     return val, slope
 
 
-@njit
-def evaluate(t, X, V, F, T, Veh, Irr, W, contact):
-    """Generalised forces F of the whole system at time t for the state (X, V).
+@njit(cache=True)
+def contact_forces(law, ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record):
+    """The contact law ``law`` (index in :data:`CONTACT_LAWS`). An integer rather than the function
+    itself as an argument: numba cannot cache code that takes a function, and compiling the whole
+    loop again in every new process cost some 20 s per run."""
+    if law == 0:
+        vertical_contact(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record)
+    elif law == 1:
+        wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record)
+    else:
+        constant_rail_loads(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record)
 
-    Glue only (not cached: it takes the contact law as an argument); the work is
-    in the cached kernels it calls, so a new process compiles just this.
-    """
+
+@njit(cache=True)
+def evaluate(t, X, V, F, T, Veh, Irr, W):
+    """Generalised forces F of the whole system at time t for the state (X, V)."""
     track_forces(X, V, F, T, W)
     if Veh.n_wheelsets > 0:
         wheel_state(t, X, V, T, Veh, Irr, W)
-        contact(W.ws_q, W.ws_v, W.rail_q, W.rail_v, W.irr, W.irr_rate, Veh.params, W.wheel_force, W.rail_force,
-                W.record)
+        contact_forces(Veh.law, W.ws_q, W.ws_v, W.rail_q, W.rail_v, W.irr, W.irr_rate, Veh.params, W.wheel_force,
+                       W.rail_force, W.record)
         if Veh.rail_velocity == 1 and Veh.creep_dt > 0.0:
             # the creep coefficients change slowly (with the normal force): refresh the Jacobian
             # every JACOBIAN_EVERY evaluations
             if W.counter[0] % JACOBIAN_EVERY == 0:
-                _creep_jacobian(W, Veh, contact)
+                _creep_jacobian(W, Veh)
             W.counter[0] += 1
             creep_correction(T, Veh, W)
         wheel_forces(t, F, T, Veh, W)
@@ -248,8 +267,8 @@ def evaluate(t, X, V, F, T, Veh, Irr, W, contact):
 JACOBIAN_EVERY = 4
 
 
-@njit
-def _creep_jacobian(W, Veh, contact):
+@njit(cache=True)
+def _creep_jacobian(W, Veh):
     """∂(rail and wheel forces)/∂(rail velocity component c), by one perturbed contact call per component."""
     eps = 1e-5  # m/s (rad/s for roll): well inside the linear creep range
     nw = Veh.n_wheelsets
@@ -259,11 +278,31 @@ def _creep_jacobian(W, Veh, contact):
                 for i in range(3):
                     W.rv2[w, r, i] = W.rail_v[w, r, i]
                 W.rv2[w, r, c] += eps
-        contact(W.ws_q, W.ws_v, W.rail_q, W.rv2, W.irr, W.irr_rate, Veh.params, W.wf2, W.rf2, W.rec2)
+        contact_forces(Veh.law, W.ws_q, W.ws_v, W.rail_q, W.rv2, W.irr, W.irr_rate, Veh.params, W.wf2, W.rf2, W.rec2)
         for w in range(nw):
             for r in range(W.rail_v.shape[1]):
                 for i in range(3):
                     W.drf[c, w, r, i] = (W.rf2[w, r, i] - W.rail_force[w, r, i]) / eps
+
+
+@njit(cache=True)
+def _solve3(a, b, x):
+    """x = a⁻¹ b for a 3 × 3 system by its adjugate (a LAPACK call per wheel cost more than the rest
+    of the correction; the matrix is the identity plus a small coupling, far from singular)."""
+    # adj[i][j] = cofactor C_ji
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]
+    c02 = a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]
+    c10 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c11 = a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]
+    c12 = a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]
+    c20 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    c21 = a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]
+    c22 = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    inv_det = 1.0 / (a[0, 0] * c00 + a[0, 1] * c10 + a[0, 2] * c20)
+    x[0] = (c00 * b[0] + c01 * b[1] + c02 * b[2]) * inv_det
+    x[1] = (c10 * b[0] + c11 * b[1] + c12 * b[2]) * inv_det
+    x[2] = (c20 * b[0] + c21 * b[1] + c22 * b[2]) * inv_det
 
 
 @njit(cache=True)
@@ -285,6 +324,7 @@ def creep_correction(T, Veh, W):
     lam = math.pi / T.rail_length
     a = np.empty((3, 3))
     b = np.empty(3)
+    dv = np.empty(3)
     for w in range(nw):
         theta = lam * W.x_wheel[w]
         # Σ_{k=1..N} sin²(kθ) in closed form, times the mean inverse modal mass of each direction
@@ -299,7 +339,7 @@ def creep_correction(T, Veh, W):
                 for c in range(3):
                     a[i, c] = (1.0 if i == c else 0.0) - dt * mu[i] * W.drf[c, w, r, i]
                 b[i] = dt * mu[i] * W.rail_force[w, r, i]
-            dv = np.linalg.solve(a, b)
+            _solve3(a, b, dv)
             df0 = 0.0
             df1 = 0.0
             for i in range(3):
@@ -509,65 +549,8 @@ def _fold_combo(X, V, base, nm, kx, cx, base2, kx2, cx2, index, sign, out):
 
 
 @njit(cache=True)
-def _sine_sums(X, offsets, n_sets, nm, S, out):
-    """out[i, w] = Σ_k X[offsets[i] + k] sin(kθ_w) by the recurrence; S rows: sin θ_w, 0, 2 cos θ_w (consumed)."""
-    nw = S.shape[1]
-    for i in range(n_sets):
-        for w in range(nw):
-            out[i, w] = 0.0
-    for k in range(nm):
-        for i in range(n_sets):
-            x = X[offsets[i] + k]
-            for w in range(nw):
-                out[i, w] += x * S[0, w]
-        for w in range(nw):
-            sw = S[0, w]
-            sn = S[2, w] * sw - S[1, w]
-            S[1, w] = sw
-            S[0, w] = sn
-
-
-@njit(cache=True)
-def _sine_sums2(X, V, offsets, n_sets, nm, S, out, out_v):
-    """:func:`_sine_sums` of X and V in one pass over the modes (the sines are shared)."""
-    nw = S.shape[1]
-    for i in range(n_sets):
-        for w in range(nw):
-            out[i, w] = 0.0
-            out_v[i, w] = 0.0
-    for k in range(nm):
-        for i in range(n_sets):
-            x = X[offsets[i] + k]
-            xd = V[offsets[i] + k]
-            for w in range(nw):
-                out[i, w] += x * S[0, w]
-                out_v[i, w] += xd * S[0, w]
-        for w in range(nw):
-            sw = S[0, w]
-            sn = S[2, w] * sw - S[1, w]
-            S[1, w] = sw
-            S[0, w] = sn
-
-
-@njit(cache=True, fastmath={"reassoc", "contract"})
-def _sine_inject(P, offsets, n_sets, nm, S, F):
-    """F[offsets[i] + k] += Σ_w P[i, w] sin(kθ_w) by the recurrence; S as in :func:`_sine_sums`."""
-    nw = S.shape[1]
-    for k in range(nm):
-        for i in range(n_sets):
-            acc = 0.0
-            for w in range(nw):
-                acc += P[i, w] * S[0, w]
-            F[offsets[i] + k] += acc
-        for w in range(nw):
-            sw = S[0, w]
-            sn = S[2, w] * sw - S[1, w]
-            S[1, w] = sw
-            S[0, w] = sn
-
-
-@njit(cache=True)
 def _seed_sines(t, T, Veh, S):
+    """Recurrence state of every wheel: rows sin θ_w, sin 0θ_w = 0, 2 cos θ_w, with θ_w = πx_w/L."""
     lam = math.pi / T.rail_length
     for w in range(Veh.n_wheelsets):
         theta = lam * (Veh.x0[w] + Veh.speed * t)
@@ -578,7 +561,8 @@ def _seed_sines(t, T, Veh, S):
 
 @njit(cache=True)
 def _sine_table(t, T, Veh, S, tab):
-    """tab[k, w] = sin((k + 1)θ_w), θ_w = πx_w/L, for every mode, by the recurrence (S as in :func:`_sine_sums`)."""
+    """tab[k, w] = sin((k + 1)θ_w), θ_w = πx_w/L, for every mode, by the recurrence
+    s_{k+1} = 2 cos θ s_k − s_{k−1} (S as in :func:`_seed_sines`)."""
     _seed_sines(t, T, Veh, S)
     nw = S.shape[1]
     # local rows and unsigned indices let the loop over the wheels become vector code
@@ -699,19 +683,20 @@ def wheel_forces(t, F, T, Veh, W):
     offsets = np.empty(6, dtype=np.int64)
     n_sets = _rail_sets(T, offsets)
     comp_of_dir = (1, 0, 2)
+    P = W.wheel_load
     for d in range(n_dirs):
         for r in range(nr):
             for w in range(nw):
-                W.acc[d * nr + r, w] = W.rail_force[w, r, comp_of_dir[d]]
-    # back onto the modes through the sine table wheel_state built for this same instant
-    G = W.rail_modal[:n_sets]
-    np.dot(W.acc[:n_sets], W.sine_table.T, G)
+                P[w, d * nr + r] = W.rail_force[w, r, comp_of_dir[d]]
+    # back onto the modes through the sine table wheel_state built for this same instant,
+    # as (modes × wheels)(wheels × sets): the product BLAS runs fastest with this table layout
+    G = W.modal_load
+    np.dot(W.sine_table, P, G)
     nm = T.n_modes
     for i in range(n_sets):
         o = np.uint64(offsets[i])
-        gi = G[i]
         for k in range(np.uint64(nm)):
-            F[o + k] += gi[k]
+            F[o + k] += G[k, i]
 
 
 @njit(cache=True)
@@ -747,8 +732,8 @@ def predict(step, dt, psi, phi, X, V, A, A_prev):
         A_prev[i] = a
 
 
-@njit
-def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, R, out0, contact, limit, x_ref):
+@njit(cache=True)
+def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, R, out0, limit, x_ref):
     """Advance ``n_steps`` Zhai steps from step index ``step0``; record into R from output sample ``out0``.
 
     Returns
@@ -762,7 +747,7 @@ def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, 
     for it in range(n_steps):
         step = step0 + it
         predict(step, dt, psi, phi, X, V, A, A_prev)
-        evaluate((step + 1) * dt, X, V, F, T, Veh, Irr, W, contact)
+        evaluate((step + 1) * dt, X, V, F, T, Veh, Irr, W)
         accelerations(F, A, T, Veh)
         o = out0 + it // stride
         status, index, value = record_step(o, X, V, T, Veh, W, R, limit)

@@ -76,7 +76,7 @@ def integrate(system: CoupledSystem, x0: np.ndarray, v0: np.ndarray, dt: float, 
         while done < n_steps:
             n = min(chunk, n_steps - done)
             status, step, index, value = run_chunk(done, n, dt, psi, phi, x, v, a, a_prev, f, system.T, system.Veh,
-                                                   system.Irr, work, recorder, done // stride, system.contact,
+                                                   system.Irr, work, recorder, done // stride,
                                                    divergence_m, x_ref)
             if status != 0:
                 raise SimulationDiverged(_divergence_message(system, status, step, index, value, dt, divergence_m))

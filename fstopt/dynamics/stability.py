@@ -92,37 +92,54 @@ def _scaling(m: sp.csr_matrix) -> sp.csr_matrix:
 def amplification_radius(mass, damping, stiffness, dt: float, psi: float = 0.5, phi: float = 0.5) -> float:
     """Spectral radius of the Zhai step of a small linear system M a + C v + K x = 0 (dense matrices)."""
     m = np.atleast_2d(mass)
-    n = m.shape[0]
+    return float(_radii(m[None], np.atleast_2d(damping)[None], np.atleast_2d(stiffness)[None],
+                        np.array([float(dt)]), psi, phi)[0])
+
+
+def _radii(m, c, k, dt, psi, phi):
+    """:func:`amplification_radius` of a stack of systems (G, n, n), each at its own Δt (G,)."""
+    g, n, _ = m.shape
     minv = np.linalg.inv(m)
-    ax = -minv @ np.atleast_2d(stiffness) * dt * dt
-    av = -minv @ np.atleast_2d(damping) * dt
-    eye, zero = np.eye(n), np.zeros((n, n))
-    acc = np.hstack([ax, av, zero])  # a_n Δt² on the state (x, vΔt, a_{n−1}Δt²)
-    prev = np.hstack([zero, zero, eye])
-    row_x = np.hstack([eye, eye, zero]) + (0.5 + psi) * acc - psi * prev
-    row_v = np.hstack([zero, eye, zero]) + (1.0 + phi) * acc - phi * prev
-    amp = np.vstack([row_x, row_v, acc])
-    return float(np.max(np.abs(np.linalg.eigvals(amp))))
+    ax = -(minv @ k) * (dt * dt)[:, None, None]
+    av = -(minv @ c) * dt[:, None, None]
+    eye = np.broadcast_to(np.eye(n), (g, n, n))
+    zero = np.zeros((g, n, n))
+    acc = np.concatenate([ax, av, zero], axis=2)  # a_n Δt² on the state (x, vΔt, a_{n−1}Δt²)
+    prev = np.concatenate([zero, zero, eye], axis=2)
+    row_x = np.concatenate([eye, eye, zero], axis=2) + (0.5 + psi) * acc - psi * prev
+    row_v = np.concatenate([zero, eye, zero], axis=2) + (1.0 + phi) * acc - phi * prev
+    amp = np.concatenate([row_x, row_v, acc], axis=1)
+    return np.max(np.abs(np.linalg.eigvals(amp)), axis=-1)
 
 
 def group_stable_step(mass, damping, stiffness, psi: float = 0.5, phi: float = 0.5, rel_tol: float = 1e-4) -> float:
     """The largest stable Δt of a small linear system, by bisection on :func:`amplification_radius`."""
-    m = np.atleast_2d(mass)
-    w2 = np.linalg.eigvals(np.linalg.solve(m, np.atleast_2d(stiffness))).real
-    cw = np.linalg.eigvals(np.linalg.solve(m, np.atleast_2d(damping))).real
-    hi = 2.5 / max(math.sqrt(max(w2.max(), 1e-30)), 1e-30)
-    if cw.max() > 0:
-        hi = min(hi, 2.0 / cw.max())
-    lo = 0.0
-    if amplification_radius(m, damping, stiffness, hi, psi, phi) <= 1.0 + 1e-10:
-        return hi
-    while hi - lo > rel_tol * hi:
-        mid = 0.5 * (lo + hi)
-        if amplification_radius(m, damping, stiffness, mid, psi, phi) <= 1.0 + 1e-10:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    return float(group_stable_steps(np.atleast_2d(mass)[None], np.atleast_2d(damping)[None],
+                                    np.atleast_2d(stiffness)[None], psi, phi, rel_tol)[0])
+
+
+def group_stable_steps(mass, damping, stiffness, psi: float = 0.5, phi: float = 0.5,
+                       rel_tol: float = 1e-4) -> np.ndarray:
+    """:func:`group_stable_step` of a stack of systems (G, n, n) of one size: the same bisection for each,
+    one batched eigenvalue call per step (one by one, the rail's alias groups took seconds per run)."""
+    m = np.asarray(mass, dtype=float)
+    c = np.asarray(damping, dtype=float)
+    k = np.asarray(stiffness, dtype=float)
+    w2 = np.linalg.eigvals(np.linalg.solve(m, k)).real.max(axis=-1)
+    cw = np.linalg.eigvals(np.linalg.solve(m, c)).real.max(axis=-1)
+    hi = 2.5 / np.maximum(np.sqrt(np.maximum(w2, 1e-30)), 1e-30)
+    hi = np.where(cw > 0, np.minimum(hi, 2.0 / np.where(cw > 0, cw, 1.0)), hi)
+    lo = np.zeros_like(hi)
+    stable_at_hi = _radii(m, c, k, hi, psi, phi) <= 1.0 + 1e-10
+    active = ~stable_at_hi & (hi - lo > rel_tol * hi)
+    while np.any(active):
+        idx = np.nonzero(active)[0]
+        mid = 0.5 * (lo[idx] + hi[idx])
+        ok = _radii(m[idx], c[idx], k[idx], mid, psi, phi) <= 1.0 + 1e-10
+        lo[idx] = np.where(ok, mid, lo[idx])
+        hi[idx] = np.where(ok, hi[idx], mid)
+        active[idx] = hi[idx] - lo[idx] > rel_tol * hi[idx]
+    return np.where(stable_at_hi, hi, lo)
 
 
 def rail_group_steps(vertical, n_fasteners: int, fastener, foot_height_m: float = 0.0, lateral=None, torsion=None,
@@ -173,12 +190,15 @@ def rail_group_steps(vertical, n_fasteners: int, fastener, foot_height_m: float 
     elif candidates is not None:
         order = order[:candidates]
     out = rough.copy()
+    by_size: dict[int, list] = {}  # groups of one size are checked together
     for g in order:
-        ks = groups[g]
-        m, c, kmat = _group_matrices(ks, sign, norm, vertical, lateral, torsion, fastener, foot_height_m)
-        dt = group_stable_step(m, c, kmat, psi, phi)
-        for k in ks:
-            out[k] = dt
+        by_size.setdefault(len(groups[g]), []).append(g)
+    for same in by_size.values():
+        mats = [_group_matrices(groups[g], sign, norm, vertical, lateral, torsion, fastener, foot_height_m)
+                for g in same]
+        steps = group_stable_steps(*(np.stack(x) for x in zip(*mats)), psi, phi)
+        for g, dt in zip(same, steps):
+            out[groups[g]] = dt
     # groups not checked exactly keep their estimate, but never above the least exact one
     if exact_below_s is None and candidates is not None and len(order) < len(keys):
         checked = {k for g in order for k in groups[g]}

@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spl
 
 from ..contact.hertz import hertz_coefficient, hertz_compression
 from ..errors import SimulationError
+from ..track.flexibility import TrackFlexibility
 from .assembly import CoupledSystem
 
 
@@ -77,7 +77,8 @@ def static_state(system: CoupledSystem, time_s: float = 0.0, tol: float = 1e-10,
     lu = system.cache.get("static_lu")
     if lu is None:  # the track's stiffness does not depend on where the wheels are: factorise once
         _, _, k_t = tr.matrices()
-        lu = spl.splu(k_t.tocsc())
+        n_rail = sum(size for name, (_, size) in tr.blocks().items() if name.startswith("rail."))
+        lu = TrackFlexibility(k_t, n_rail)
         system.cache["static_lu"] = lu
     x_w = veh.wheelset_x0_m + veh.speed_m_s * time_s
     z, labels = _contact_columns(system, x_w)

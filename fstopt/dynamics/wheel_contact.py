@@ -74,3 +74,27 @@ def moving_force_parameters(vehicle) -> np.ndarray:
     f = np.asarray(vehicle.wheel_force_N, dtype=float)
     one = np.ones_like(f)
     return np.ascontiguousarray(np.stack([one, vehicle.contact_semi_span_m, f, one], axis=1))
+
+
+@njit(cache=True)
+def constant_rail_loads(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_force, rail_force, record):
+    """Moving constant loads in three directions, for verifying the rails' lateral and torsional response.
+
+    ``params[w] = [Q, P, M]``: on each rail a lateral force Q outward (toward the field side), a
+    vertical force P and a torque M outward; the wheelset feels nothing (it is carried, not coupled).
+    """
+    for w in range(rail_q.shape[0]):
+        for c in range(5):
+            wheel_force[w, c] = 0.0
+        for r in range(rail_q.shape[1]):
+            sign = -1.0 if (rail_q.shape[1] == 2 and r == 0) else 1.0  # outward on both rails
+            rail_force[w, r, 0] = sign * params[w, 0]
+            rail_force[w, r, 1] = params[w, 1]
+            rail_force[w, r, 2] = sign * params[w, 2]
+            record[w, r, 0] = params[w, 1]
+            record[w, r, 1] = params[w, 1]
+            record[w, r, 2] = sign * params[w, 0]
+            for c in range(3, 6):
+                record[w, r, c] = 0.0
+            if record.shape[2] > 6:
+                record[w, r, 6] = 1.0  # never lifts

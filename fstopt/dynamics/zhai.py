@@ -101,8 +101,33 @@ def stability_limit(damping_ratio: float, psi: float = 0.5, phi: float = 0.5) ->
 @lru_cache(maxsize=8)
 def _limit_table(psi: float, phi: float):
     xi = np.concatenate([np.linspace(0.0, 1.0, 201), np.linspace(1.02, 20.0, 120)])
-    lim = np.array([_limit_cached(round(float(x), 6), psi, phi) for x in xi])
-    return xi, lim
+    return xi, _limits_bisected(np.round(xi, 6), psi, phi)
+
+
+def _limits_bisected(xi: np.ndarray, psi: float, phi: float) -> np.ndarray:
+    """:func:`_limit_cached` for many ξ at once: the same bisection, one batched eigenvalue call per step
+    (a table of 321 limits took 4 s one by one, in every new process)."""
+    xi = np.asarray(xi, dtype=float)
+
+    def stable(w):
+        acc = np.zeros(w.shape + (3,))
+        acc[:, 0] = -w * w
+        acc[:, 1] = -2.0 * xi * w
+        amp = np.empty(w.shape + (3, 3))
+        amp[:, 0] = np.array([1.0, 1.0, 0.0]) + (0.5 + psi) * acc - psi * np.array([0.0, 0.0, 1.0])
+        amp[:, 1] = np.array([0.0, 1.0, 0.0]) + (1.0 + phi) * acc - phi * np.array([0.0, 0.0, 1.0])
+        amp[:, 2] = acc
+        return np.max(np.abs(np.linalg.eigvals(amp)), axis=-1) <= 1.0 + 1e-12
+
+    lo = np.full(xi.shape, 1e-6)
+    hi = np.full(xi.shape, 4.0)
+    done = stable(hi)
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        ok = stable(mid)
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    return np.where(done, 4.0, lo)
 
 
 def stability_limits(damping_ratio, psi: float = 0.5, phi: float = 0.5) -> np.ndarray:

@@ -215,7 +215,7 @@ def fft_inplace(x, work, factors, twiddles, offsets):
         x[:] = src
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def adjoint_pair(f0, f1, out0, out1, buf, work, factors, twiddles, offsets, phase):
     """out_r[s−1] = Σ_j f_r[j] sin(πs(j + ½)/N), s = 1..N, for two real sequences at once.
 
@@ -231,44 +231,43 @@ def adjoint_pair(f0, f1, out0, out1, buf, work, factors, twiddles, offsets, phas
         buf[n - 1 - m] = complex(-f0[2 * m + 1], -f1[2 * m + 1])
     x = buf[:n]
     fft_inplace(x, work[:n], factors, twiddles, offsets)
-    for k in range(n):
-        vk = x[k]
-        vc = x[(n - k) % n].conjugate()
-        v0 = 0.5 * (vk + vc)
-        d = 0.5 * (vk - vc)
-        v1 = complex(d.imag, -d.real)  # d / i
-        ph = phase[k]
-        s = n - k  # C_k is b_{N−k}
-        out0[s - 1] = (ph * v0).real
-        out1[s - 1] = (ph * v1).real
+    # split V_k into the two real inputs' transforms, V0 = (V_k + conj V_{N−k})/2 and
+    # V1 = (V_k − conj V_{N−k})/2i, and take Re(e^{−iπk/2N} V): written out in real arithmetic
+    # (k = 0 pairs with itself), C_k is b_{N−k}
+    out0[n - 1] = x[0].real
+    out1[n - 1] = x[0].imag
+    for k in range(1, n):
+        a = x[k].real
+        b = x[k].imag
+        c = x[n - k].real
+        d = x[n - k].imag
+        p = phase[k].real
+        q = phase[k].imag
+        out0[n - k - 1] = 0.5 * (p * (a + c) - q * (b - d))
+        out1[n - k - 1] = 0.5 * (p * (b + d) + q * (a - c))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def forward_pair(a0, a1, g0, g1, buf, work, factors, twiddles, offsets, phase):
     """g_r[j] = Σ_{s=1..N} a_r[s−1] sin(πs(j + ½)/N), j = 0..N−1, for two real coefficient sets.
 
     The transpose of :func:`adjoint_pair`: a DCT-III of d_c = a_{N−c}, as Pᵀ Re(FFT(e^{−iπc/2N} d)),
-    the real part taken through the Hermitian part of the input so that two sets share one FFT.
+    the real part taken through the Hermitian part of the input so that two sets share one FFT:
+    with u_c = e^{−iπc/2N} d_c and conj(e^{−iπ(N−c)/2N}) = i e^{−iπc/2N}, the input is
+    h0 + i h1, h_r = (u_c + conj u_{N−c})/2 = ½ e^{−iπc/2N} (d_c + i d_{N−c}).
     """
     n = a0.size
-    # u_c = e^{−iπc/2N} d_c for both sets; store u0 in g0/g1 scratch is unsafe, use work as scratch
-    for c in range(n):
+    buf[0] = complex(a0[n - 1], a1[n - 1])  # c = 0: d_0 = a_{N−1}, its own partner, phase 1
+    for c in range(1, n):
         ph = phase[c]
-        work[c] = ph * a0[n - 1 - c]
-        work[n + c] = ph * a1[n - 1 - c]
-    for c in range(n):
-        cm = (n - c) % n
-        h0 = 0.5 * (work[c] + work[cm].conjugate())
-        h1 = 0.5 * (work[n + c] + work[n + cm].conjugate())
-        buf[c] = h0 + complex(-h1.imag, h1.real)  # h0 + i h1
+        # d_c = a[N−1−c], d_{N−c} = a[c−1]
+        buf[c] = 0.5 * ph * complex(a0[n - 1 - c] - a1[c - 1], a0[c - 1] + a1[n - 1 - c])
     x = buf[:n]
-    # work[n:] is free again only after the loop above: FFT scratch uses work[:n]
     fft_inplace(x, work[:n], factors, twiddles, offsets)
     half = (n + 1) // 2
     for m in range(half):
-        sign = 1.0  # (−1)^(2m)
-        g0[2 * m] = sign * x[m].real
-        g1[2 * m] = sign * x[m].imag
+        g0[2 * m] = x[m].real  # (−1)^(2m) = 1
+        g1[2 * m] = x[m].imag
     for m in range(n // 2):
         g0[2 * m + 1] = -x[n - 1 - m].real
         g1[2 * m + 1] = -x[n - 1 - m].imag
