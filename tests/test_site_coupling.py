@@ -278,7 +278,10 @@ def test_time_domain_augmented_newmark_matches_the_frequency_domain_coupling(thr
     for s in range(aug["slabs"].size):
         loads[n + s * nm:n + (s + 1) * nm, s * nf:(s + 1) * nf] = psi_f.T
     outputs = sp.vstack([model.receiver_loads, sp.csr_matrix((nm * aug["slabs"].size, model.receiver_loads.shape[1]))])
-    rec_nm = newmark(aug["K"], aug["M"], aug["C"], loads.tocsr(), dt, n_t - 1, np.vstack(hist), outputs.tocsc())
+    # integrated over the record and the zero-padded tail the frequency route keeps
+    n_all = 2 * (fft_frequencies(n_t, dt).size - 1)
+    F_all = np.pad(np.vstack(hist), ((0, 0), (0, n_all - n_t)))
+    rec_nm = newmark(aug["K"], aug["M"], aug["C"], loads.tocsr(), dt, n_all - 1, F_all, outputs.tocsc())
     # frequency domain: the track model's part (rigid base), then the coupling
     p0 = np.stack([_slab_newmark(slab, psi_f, h, dt) for h in hist])  # (slab, spring, time)
     n_sec = int(slab.springs["section"].max()) + 1
@@ -287,8 +290,11 @@ def test_time_domain_augmented_newmark_matches_the_frequency_domain_coupling(thr
         data[:, int(a), int(b), :] = p0[:, i, :]
     forces = xr.DataArray(data, dims=("slab", "section", "side", "time"),
                           coords={"slab": aug["slabs"], "section": np.arange(n_sec), "side": [0, 1], "time": t})
-    acc, p = slab_in_site_response(model, slab, forces)
-    assert acc.sizes["time"] == n_t
+    acc, p = slab_in_site_response(model, slab, forces, keep_tail=True)
+    assert acc.sizes["time"] == n_all and p.sizes["time"] == n_all
     err = np.linalg.norm(acc.values - rec_nm) / np.linalg.norm(rec_nm)
-    # Newmark at 2 ms (period error (ωΔt)²/12) and the two reduced models: measured below 1 %
+    # Newmark at 2 ms (period error (ωΔt)²/12) and the two reduced models: measured 0.4 %
     assert err < 0.02, err
+    # the tail too: the free vibration after the record
+    tail = slice(n_t, None)
+    assert np.linalg.norm(acc.values[:, tail] - rec_nm[:, tail]) < 0.05 * np.linalg.norm(rec_nm[:, tail]) + 1e-12

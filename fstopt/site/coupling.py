@@ -310,7 +310,10 @@ def coupled_support_forces(model, slab, support_forces: xr.DataArray, *, line: i
         lo, hi = support_model(model, line=line).frequency_range_hz
     else:
         hi = float(bins[-1])
-    use = np.flatnonzero((bins > 0) & (bins <= hi * (1 + 1e-12)))
+    # The zero-frequency bin included: the static interaction is not the identity (a uniform
+    # settlement of the invert moves the slab with it), and leaving it out would offset p by a
+    # constant over the whole padded record.
+    use = np.flatnonzero(bins <= hi * (1 + 1e-12))
     top = 0.0
     for start in range(0, use.size, chunk):
         idx = use[start:start + chunk]
