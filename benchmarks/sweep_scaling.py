@@ -53,7 +53,7 @@ from fstopt.study.definition import load_study
 case = load_study(sys.argv[1]).cases[0].scenario
 t0 = time.perf_counter()
 build_site(case.site, case.track, progress=True)
-print(time.perf_counter() - t0)
+open(sys.argv[2], "w").write(str(time.perf_counter() - t0))
 """
 
 
@@ -153,9 +153,8 @@ def main(argv=None) -> dict:
 
         site_s = None
         if STAGES.index(stage) >= STAGES.index("site") and study.cases[0].scenario.site is not None:
-            r = subprocess.run([sys.executable, "-c", SITE_SNIPPET, str(study_file)], stdout=subprocess.PIPE,
-                               text=True, check=True)
-            site_s = float(r.stdout.split()[-1])
+            subprocess.run([sys.executable, "-c", SITE_SNIPPET, str(study_file), str(tmp / "site_s")], check=True)
+            site_s = float((tmp / "site_s").read_text())
             print(f"site model built or loaded from the cache: {site_s:.1f} s (not in the sweeps' figures below)")
 
         runs = []

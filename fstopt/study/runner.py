@@ -21,10 +21,11 @@ other cases' time. ``dispatch_s``, ``queue_s`` and ``return_s`` compare the
 runner's clock with the worker's, which is exact on one machine and as good as the
 clocks' agreement on a cluster. ``return_s`` of a case and ``dispatch_s`` of the
 next one on the same worker can both hold a little of the same pickling: the sum
-errs on the high side. A worker's first case also carries one-time costs (the
-process start in ``dispatch_s``, imports in ``setup_s``, and any compilation of
-compiled code in ``compute_s``), so the median and the maximum over the cases
-tell them apart.
+errs on the high side. A worker's first case also carries one-time costs: the
+process start in ``dispatch_s``, the first imports in ``setup_s``, and in
+``compute_s`` the stage modules' imports and numba compilation (the pipeline
+imports a stage when it first runs it). The median and the maximum over the
+cases tell the steady cost from these.
 
 The record written by the worker holds the parts known when it is written (all
 but ``commit_s`` and ``return_s``); the runner completes them and writes the
