@@ -152,8 +152,10 @@ def _estimate(store, n_todo: int, workers: int) -> str:
         source = f"median time of {len(timed) + len(older)} stored cases ({len(older)} of them older records: wall time)"
     workers = max(workers, 1)
     rounds = math.ceil(n_todo / workers)
-    return (f"{n_todo} cases to run: about {per_case * rounds / 60:.1f} min on {workers} workers "
-            f"({rounds} round{'s' if rounds != 1 else ''} of {per_case:.1f} s, the {source}; a site model not in the cache is extra)")
+    total = per_case * rounds
+    about = f"{total / 60:.1f} min" if total >= 60 else f"{total:.2g} s"
+    return (f"{n_todo} cases to run: about {about} on {workers} worker{'s' if workers != 1 else ''} "
+            f"({rounds} round{'s' if rounds != 1 else ''} of {per_case:.3g} s, the {source}; a site model not in the cache is extra)")
 
 
 def _cmd_presets(args) -> int:

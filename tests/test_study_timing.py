@@ -127,7 +127,7 @@ def test_check_estimates_from_stored_compute_times(tmp_path):
     # 3 cases on 2 workers: 2 rounds of the median 90 s compute time (the wall time is not used).
     line = _check_output(path, tmp_path / "results")
     assert "3 cases to run: about 3.0 min on 2 workers" in line
-    assert "90.0 s" in line and "median compute time of 2 stored cases" in line
+    assert "2 rounds of 90 s" in line and "median compute time of 2 stored cases" in line
 
     for case, wall in zip(cases[:2], (30.0, 50.0)):  # records written before cases were timed
         store.write_record({"case_index": case.index, "case_hash": case.hash, "status": "ok", "wall_time_s": wall})
