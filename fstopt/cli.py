@@ -96,7 +96,7 @@ def _cmd_check(args) -> int:
 
         study = study_from_dict(data, source=args.file)
         store = ResultsStore(default_root(study.name))
-        stored = [c for c in study.cases if store.has(c.hash)]
+        stored = [c for c in study.cases if store.has(c.hash, stage=study.spec.execution.stage)]
         print(f"study {study.name!r}: {len(study.cases)} cases, sampler {study.spec.sampler.kind}, "
               f"{len(stored)} already in {store.root}")
         for case in study.cases:

@@ -121,3 +121,44 @@ def test_results_command_writes_table_and_figures(tmp_path):
 
     table = pd.read_csv(csv)
     assert sorted(table["train.speed"].round(4)) == sorted(round(v / 3.6, 4) for v in (40, 90, 140))
+
+
+def quick_simulate(scenario, stages, progress):
+    """A stand-in case: nothing computed, so only the store's bookkeeping is tested."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(summary=lambda: {"train_speed_m_s": scenario.train.speed}, levels=None)
+
+
+def test_records_of_an_earlier_stage_are_not_reused_for_a_later_one(tmp_path, capsys):
+    path = write_study(tmp_path, n_cases=2)
+    study = load_study(path)
+    root = tmp_path / "r"
+    run_study(study, results_dir=root, progress=False, cli=True, simulate=quick_simulate)  # irregularity
+    capsys.readouterr()
+    data = yaml.safe_load(path.read_text())
+    data["execution"]["stage"] = "track"
+    path.write_text(yaml.safe_dump(data))
+    later = load_study(path)
+    assert [c.hash for c in later.cases] == [c.hash for c in study.cases]  # the stage is not in the hash
+    run_study(later, results_dir=root, progress=False, cli=True, simulate=quick_simulate)
+    assert "2 computed, 0 reused" in capsys.readouterr().out
+    # and a record of a later stage serves an earlier one
+    run_study(study, results_dir=root, progress=False, cli=True, simulate=quick_simulate)
+    assert "0 computed, 2 reused" in capsys.readouterr().out
+
+
+def test_every_distinct_site_is_built_once_before_the_cases(tmp_path, monkeypatch):
+    import fstopt.site as site_pkg
+    from fstopt.study.runner import _prepare_site
+
+    built = []
+    monkeypatch.setattr(site_pkg, "build_site", lambda site, track, progress=True: built.append(track.slab.length))
+    path = write_study(tmp_path, n_cases=2, extra_params={"track.slab.length": {"values": ["25 m", "20 m"]}})
+    study = load_study(path)
+    assert len(study.cases) == 4  # 2 speeds × 2 slab lengths
+    _prepare_site(study.cases, "levels")
+    assert sorted(built) == [20.0, 25.0]  # one site per slab layout, not per case
+    built.clear()
+    _prepare_site(study.cases, "track")  # no site stage: nothing built
+    assert built == []

@@ -144,20 +144,31 @@ def _pct(value: float) -> str:
     return f"{value:.2g} %" if value < 10 else f"{value:.0f} %"
 
 
-def _prepare_site(study: Study, stage: str) -> None:
-    """Build the site model once, before the cases, so every worker reads it from the cache."""
+def _prepare_site(cases: list[Case], stage: str) -> None:
+    """Build every site model the cases need, once each and one after the other, before the cases,
+    so that the workers read them from the cache (a study over the slab length needs one per
+    length: built inside the cases, two workers could build the same one at once)."""
     from ..pipeline import STAGES
 
     if STAGES.index(stage) < STAGES.index("site"):
         return
-    scenario = study.cases[0].scenario
-    if scenario.site is None:
-        return
     try:
         from ..site import build_site
+        from ..site.model import site_hash, track_support_layout
     except ImportError:
         return  # the pipeline will say the stage is missing, case by case
-    build_site(scenario.site, scenario.track, progress=True)
+    seen = set()
+    for case in cases:
+        scenario = case.scenario
+        if scenario.site is None:
+            continue
+        try:
+            key = site_hash(scenario.site, track_support_layout(scenario.site, scenario.track))
+        except Exception:
+            continue  # an input the site refuses: that case fails on its own, with its message
+        if key not in seen:
+            seen.add(key)
+            build_site(scenario.site, scenario.track, progress=True)
 
 
 def run_study(
@@ -198,11 +209,11 @@ def run_study(
     keep_bands = "bands" in study.spec.outputs
     store = ResultsStore(default_root(study.name, results_dir))
 
-    todo: list[Case] = [c for c in study.cases if not store.has(c.hash)]
+    todo: list[Case] = [c for c in study.cases if not store.has(c.hash, stage=stage)]
     reused = len(study.cases) - len(todo)
     t_site = time.perf_counter()
     if todo:
-        _prepare_site(study, stage)
+        _prepare_site(todo, stage)
     site_s = time.perf_counter() - t_site
 
     def tasks():

@@ -49,11 +49,25 @@ class ResultsStore:
     def bands_path(self, case_hash: str) -> Path:
         return self.cases_dir / f"{case_hash}.bands.parquet"
 
-    def has(self, case_hash: str, *, ok_only: bool = True) -> bool:
+    def has(self, case_hash: str, *, ok_only: bool = True, stage: str | None = None) -> bool:
+        """A record of the case is stored (and succeeded, with ``ok_only``), run at least to ``stage``.
+
+        A record of an earlier stage does not stand in for a later one: a study first run to the
+        track stage and then to the levels must compute them.
+        """
         path = self.record_path(case_hash)
         if not path.is_file():
             return False
-        return not ok_only or self.read(case_hash).get("status") == "ok"
+        record = self.read(case_hash)
+        if ok_only and record.get("status") != "ok":
+            return False
+        if stage is not None:
+            from ..pipeline import STAGES
+
+            done = record.get("stage")
+            if done not in STAGES or STAGES.index(done) < STAGES.index(stage):
+                return False
+        return True
 
     def read(self, case_hash: str) -> dict[str, Any]:
         return json.loads(self.record_path(case_hash).read_text(encoding="utf-8"))
