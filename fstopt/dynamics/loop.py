@@ -85,6 +85,8 @@ class TrackArrays(NamedTuple):
     slab_slopes: np.ndarray  # (n_rails, n_fasteners, n_slab_modes)
     slab_k: np.ndarray  # (n_slab_modes, n_slab_modes)
     slab_c: np.ndarray
+    slab_k_t: np.ndarray  # their transposes, C-contiguous
+    slab_c_t: np.ndarray
     slab_lat_k: np.ndarray  # (2, 2)
     slab_lat_c: np.ndarray
     block_offset: int
@@ -164,6 +166,8 @@ class Work(NamedTuple):
     record: np.ndarray  # (n_w, n_r, 7): the six outputs and the normal approach δn [m]
     slab_y: np.ndarray  # (n_slabs, n_slab_modes)
     slab_y2: np.ndarray  # (n_slabs, n_slab_modes)
+    slab_f: np.ndarray  # (n_slabs, n_slab_modes): slab modal forces of the springs and the plate
+    slab_f2: np.ndarray
     sine_table: np.ndarray  # (n_modes, n_w): sin(kθ_w) at the current instant (wheel_state → wheel_forces)
     rail_modal: np.ndarray  # (12, n_modes): rail modal displacements, velocities (then wheel forces by mode)
     rail_at_wheel: np.ndarray  # (12, n_w)
@@ -469,16 +473,17 @@ def track_forces(X, V, F, T, W):
                     W.fast_v[r, j] = fv
                     for m in range(n_m):
                         F[sb + m] += shp[rb + m] * fv
-        sk = T.slab_k.ravel()
-        sc = T.slab_c.ravel()
+        # the springs and the plate's own stiffness, the same matrices on every slab: one product
+        # for all slabs, (slabs × modes)(modes × modes)ᵀ
+        n_sd = T.n_slabs * nsm
+        so = T.slab_offset
+        np.dot(X[so: so + n_sd].reshape(T.n_slabs, nsm), T.slab_k_t, W.slab_f)
+        np.dot(V[so: so + n_sd].reshape(T.n_slabs, nsm), T.slab_c_t, W.slab_f2)
+        sf = W.slab_f.ravel()
+        sf2 = W.slab_f2.ravel()
+        for i in range(n_sd):
+            F[so + i] -= sf[i] + sf2[i]
         for s in range(T.n_slabs):
-            sb = np.uint64(T.slab_offset + s * nsm)
-            for a in range(n_m):
-                acc = 0.0
-                ab = np.uint64(a) * n_m
-                for b in range(n_m):
-                    acc += sk[ab + b] * X[sb + b] + sc[ab + b] * V[sb + b]
-                F[sb + a] -= acc
             if spatial:
                 li = T.slab_lat_offset + 2 * s
                 for a in range(2):
@@ -614,20 +619,22 @@ def wheel_state(t, X, V, T, Veh, Irr, W):
         o = np.uint64(offsets[i])
         for k in range(unm):
             qi[k] = X[o + k]
+    n_vel = 0
     if Veh.rail_velocity == 1:
-        for i in range(n_sets):
+        # velocities of the sets the contact reads: the roll rate (the last nr sets) only if asked
+        n_vel = n_sets if (n_dirs < 3 or Veh.rail_roll_rate == 1) else 2 * nr
+        for i in range(n_vel):
             qi = Q[n_sets + i]
             o = np.uint64(offsets[i])
             for k in range(unm):
                 qi[k] = V[o + k]
-        n_rows = 2 * n_sets
+        n_rows = n_sets + n_vel
     out = W.rail_at_wheel[:n_rows]
     np.dot(Q[:n_rows], W.sine_table, out)
     for i in range(n_sets):
         for w in range(nw):
             W.acc[i, w] = out[i, w]
-            if Veh.rail_velocity == 1:
-                W.acc_v[i, w] = out[n_sets + i, w]
+            W.acc_v[i, w] = out[n_sets + i, w] if i < n_vel else 0.0
     comp_of_dir = (1, 0, 2)  # rail_q components: [lateral, vertical, roll]
     for w in range(nw):
         x = Veh.x0[w] + Veh.speed * t
