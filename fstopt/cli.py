@@ -184,8 +184,30 @@ def _cmd_simulate(args) -> int:
             print(f"{key:<40} {value:.6g}")
         elif not isinstance(value, (dict, list)):
             print(f"{key:<40} {value}")
+    if result.assessment is not None:
+        print(_floor_table(result.assessment, summary))
     print(f"results written to {out}")
     return EXIT_OK
+
+
+def _floor_table(assessment, summary: dict) -> str:
+    """The verdict a designer reads first: per floor the worst receiver, its level, band and margin."""
+    table = assessment.floor_summary()
+    key = assessment.info["level_key"]
+    lines = [f"\n{assessment.config.standard} zone {assessment.config.zone} {assessment.config.period}: "
+             f"{key.replace('_dB', '')} per floor (worst receiver)"]
+    lines.append(f"  {table.index.name:<8} {'receiver':<12} {'level dB':>9} {'band Hz':>8} {'limit dB':>9} "
+                 f"{'margin dB':>10}  verdict")
+    for idx, row in table.iterrows():
+        verdict = "pass" if row["pass"] else "FAIL"
+        lines.append(f"  {str(idx):<8} {str(row['receiver']):<12} {row['level_dB']:9.1f} {row['worst_band_Hz']:8.3g} "
+                     f"{row['limit_dB']:9.1f} {row['margin_dB']:10.1f}  {verdict}")
+    unresolved = summary.get("unresolved_bands_Hz") or []
+    if unresolved:
+        lines.append(f"  bands above {summary['resolved_up_to_Hz']:.3g} Hz ({len(unresolved)} bands) are not resolved "
+                     f"by the site model; over the resolved bands the least margin is "
+                     f"{summary['margin_resolved_bands_dB']:.1f} dB")
+    return "\n".join(lines)
 
 
 def _cmd_sweep(args) -> int:

@@ -243,3 +243,33 @@ def test_weighting_override_and_band_range():
     assert res.levels.loc[("r", 20.0), "level_dB"] == pytest.approx(expected, abs=0.01)
     with pytest.raises(InputError, match="not defined in bands"):
         assess(acc, Assessment(fmin=2.5, fmax=200))
+
+
+def test_floor_summary_picks_the_worst_receiver_of_each_floor():
+    # floor 1: A 20 Hz at 60 dB (JGJ/T 170 weighting −4 dB: 56 dB), B 8 Hz at 50 dB (0 dB: 50 dB);
+    # floor 2: C 8 Hz at 66 dB. Zone 1 night limit 62 dB.
+    acc = tones(1000.0, 8.0, {"A": [(20.0, 1e-3)], "B": [(8.0, 10 ** (50 / 20) * A0)],
+                              "C": [(8.0, 10 ** (66 / 20) * A0)]}, floors=[1, 1, 2], directions=["z"] * 3)
+    res = assess(acc, Assessment(standard="jgj_t170", zone=1, period="night"))
+    table = res.floor_summary()
+    assert list(table.index) == [1, 2]
+    assert table.loc[1, "receiver"] == "A" and table.loc[2, "receiver"] == "C"
+    assert table.loc[1, "level_dB"] == pytest.approx(56.0, abs=0.1)
+    assert table.loc[1, "worst_band_Hz"] == 20.0
+    assert table.loc[2, "level_dB"] == pytest.approx(66.0, abs=0.05)
+    assert table.loc[2, "margin_dB"] == pytest.approx(62.0 - 66.0, abs=0.05)
+    assert bool(table.loc[1, "pass"]) and not bool(table.loc[2, "pass"])
+
+
+def test_the_simulate_command_prints_the_floor_verdicts():
+    from fstopt.cli import _floor_table
+
+    acc = tones(1000.0, 8.0, {"A": [(8.0, 10 ** (55 / 20) * A0)], "C": [(8.0, 10 ** (66 / 20) * A0), (63.0, 1e-3)]},
+                floors=[1, 2], directions=["z"] * 2)
+    res = assess(acc, Assessment(standard="jgj_t170", zone=1, period="night"), resolved_up_to_hz=31.0)
+    text = _floor_table(res, res.summary())
+    rows = {line.split()[0]: line.split() for line in text.splitlines()[2:] if line.strip()[:1].isdigit()}
+    assert rows["1"][1] == "A" and rows["1"][-1] == "pass"
+    assert rows["2"][1] == "C" and rows["2"][-1] == "FAIL"
+    assert float(rows["2"][4]) == pytest.approx(62.0)  # the night limit of zone 1
+    assert "not resolved" in text  # the 63 Hz tone lies above the site model's valid frequency

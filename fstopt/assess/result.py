@@ -138,6 +138,18 @@ class AssessmentResult:
         )
         return out
 
+    def floor_summary(self) -> pd.DataFrame:
+        """One row per floor (or receiver, without floors): the receiver with the least margin there,
+        its level, worst band, limit, margin and verdict, and the margin over the resolved bands only."""
+        ov = self.overall.copy()
+        ov.index.name = "receiver"
+        ov = ov.reset_index()
+        key = "floor" if "floor" in ov else "receiver"
+        worst = ov.loc[ov.groupby(key, sort=True)["margin_dB"].idxmin()]
+        cols = [c for c in ("receiver", "level_dB", "worst_band_Hz", "limit_dB", "margin_dB", "pass",
+                            "margin_resolved_dB") if c in worst and c != key]
+        return worst.set_index(key)[cols]
+
     # ------------------------------------------------------------------ figures
     def plot_levels(self, ax=None, *, receivers=None, by_floor: bool | None = None):
         """One-third-octave spectra with the limit lines (the seed's Fig. 8). Returns the figure."""
