@@ -64,11 +64,19 @@ def main(argv=None):
     args = ap.parse_args(argv)
     overrides = dict(item.split("=", 1) for item in args.set)
     out = run(overrides)
-    print(f"{'quantity':28s} {'fstopt':>10s} {'ROSE':>10s} {'diff':>8s}")
+    # the same case started from the static state at rest (no bowl velocities): the start-up
+    # transient then carries the largest fastener force, as in codes that start that way
+    rest = run({**overrides, "solver.start": "rest"})
+    out["rest_start"] = {k: rest[k] for k in ("rail_min_mm", "rail_max_mm", "mean_contact_kN", "max_fastener_kN",
+                                              "max_fastener_time_s", "max_fastener_steady_kN")}
+    print(f"{'quantity':28s} {'fstopt':>10s} {'ROSE':>10s} {'diff':>8s} {'rest start':>11s} {'diff':>8s}")
     for key in ("rail_min_mm", "rail_max_mm", "mean_contact_kN", "max_fastener_kN"):
         diff = (out[key] - ROSE[key]) / abs(ROSE[key]) * 100
-        print(f"{key:28s} {out[key]:10.4f} {ROSE[key]:10.4f} {diff:7.2f}%")
-    print(f"{'max_fastener_steady_kN':28s} {out['max_fastener_steady_kN']:10.4f} (x = 50…70 m)")
+        diff_rest = (rest[key] - ROSE[key]) / abs(ROSE[key]) * 100
+        print(f"{key:28s} {out[key]:10.4f} {ROSE[key]:10.4f} {diff:7.2f}% {rest[key]:11.4f} {diff_rest:7.2f}%")
+    print(f"{'max_fastener_steady_kN':28s} {out['max_fastener_steady_kN']:10.4f} (x = 50…70 m; rest start "
+          f"{rest['max_fastener_steady_kN']:.4f})")
+    print(f"rest start: largest fastener force at t = {rest['max_fastener_time_s']:.4f} s")
     print(f"largest fastener force at t = {out['max_fastener_time_s']:.4f} s; {out['n_rail_modes']} rail modes, "
           f"Δt = {out['time_step_s']:g} s")
     print(f"wall: {out['wall_s_total']:.2f} s total ({out['wall_s_loop']:.2f} s in the loop) for 2 s simulated: "

@@ -140,3 +140,13 @@ def test_yaml_is_read_with_a_safe_loader(tmp_path):
 def test_plain_number_strings_are_si():
     # YAML 1.1 reads 5e-3 (no dot) as a string; it is still a plain SI number.
     assert to_si("5e-3", "s") == 5e-3
+
+
+def test_start_procedure_is_checked():
+    base = yaml.safe_load((STUDIES / "paper_hotel.yaml").read_text())
+    assert scenario_from_dict(copy.deepcopy(base)).solver.start == "static"
+    base["solver"]["start"] = "rest"
+    assert scenario_from_dict(copy.deepcopy(base)).solver.start == "rest"
+    base["solver"]["start"] = "moving"
+    with pytest.raises(InputError, match="solver.start"):
+        scenario_from_dict(base)

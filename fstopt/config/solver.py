@@ -47,6 +47,12 @@ class Solver(FstModel):
         description="rail velocities seen by the spatial creepages; 'all' adds the rail roll rate, which the "
         "explicit step carries only with Δt ≈ 1e-5 s (docs/dynamics.md)",
     )
+    start: Literal["static", "rest"] = Field(
+        "static",
+        description="initial state: 'static' is the static equilibrium with the velocities of the deflection bowl "
+        "carried at the train speed (no start-up jolt); 'rest' is the same equilibrium at zero velocity, as codes "
+        "that start a static solution moving do (a start-up transient before the recorded zone)",
+    )
     divergence_displacement: quantity("m", gt=0) = Field(
         0.2, description="a displacement beyond this stops the run as diverged"
     )

@@ -174,6 +174,6 @@ def simulate_track(scenario, irregularity=None, *, progress: bool = True) -> Tra
     return simulate_system(
         system, plan.duration_s, sv.time_step, output_step_s=sv.output_step, psi=sv.psi, phi=sv.phi,
         fastener_range=(first, last - first), slab_range=slab_range, rail_points_m=plan.rail_points_m,
-        slab_points_m=plan.slab_points_m, policy=sv.on_unstable_step, divergence_m=sv.divergence_displacement,
-        progress=progress, attrs=attrs,
+        slab_points_m=plan.slab_points_m, start=sv.start, policy=sv.on_unstable_step,
+        divergence_m=sv.divergence_displacement, progress=progress, attrs=attrs,
     )
