@@ -5,7 +5,7 @@ cars, Table 2 floating-slab track) at 80 km/h, track stage only, one
 irregularity sample (the study's seed) for every run, so only the
 discretisation changes between runs:
 
-- Δt = 1e-4 s (the default) and 5e-5 s;
+- Δt = 1e-4 s (the default), 5e-5 s and, with the default modes, 2.5e-5 s;
 - rail modes per rail and direction: the default at 1e-4 s (2L/d capped by
   stability), about 0.7× and 1.4× of it (1.4× is above what 1e-4 s carries, so
   it runs at 5e-5 s);
@@ -13,7 +13,8 @@ discretisation changes between runs:
 
 Per run: largest fastener force in the recorded zone, wheel/rail vertical force
 range, largest rail and slab displacement, Q/P, ΔP/P, the slab's lowest
-frequency on its springs, wall time; and the change against the finest run.
+frequency on its springs, wall time; and the change against the run 'finest'
+(Δt = 5e-5 s, 1.4× the rail modes, slab modes to 500 Hz).
 
 Usage (one core is enough; the runs take minutes each):
     OPENBLAS_NUM_THREADS=1 python benchmarks/paper_convergence.py --out results/paper_convergence
@@ -47,6 +48,7 @@ RUNS = {
     "rail_0.7x": (1e-4, 0.7, 250.0),
     "slab_500Hz": (1e-4, None, 500.0),
     "rail_1.4x": (5e-5, 1.4, 250.0),
+    "dt_2.5e-5": (2.5e-5, 1.0, 250.0),
 }
 
 KEYS = {
