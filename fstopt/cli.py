@@ -174,10 +174,24 @@ def _cmd_simulate(args) -> int:
     from .config.loader import load_scenario, parse_set_options
     from .pipeline import simulate
 
+    from .io import atomic_directory
+
     scenario = load_scenario(args.file, set=parse_set_options(args.set))
     result = simulate(scenario, stages=args.stage, progress=not args.no_progress)
     out = Path(args.out) if args.out else Path("results") / scenario.name
-    result.save(out)
+    other = None
+    if scenario.compare and result.assessment is not None:
+        # the comparison case (the seed's Fig. 9): run it too, then write both at once
+        other = simulate(scenario.compared(), stages=args.stage, progress=not args.no_progress)
+    with atomic_directory(out) as tmp:
+        result.write_into(tmp)
+        if other is not None:
+            (tmp / "compare").mkdir()
+            other.write_into(tmp / "compare")
+            from .plots.levels import plot_comparison
+
+            labels = (_case_label(scenario, scenario.compare), _case_label(other.scenario, scenario.compare))
+            plot_comparison(result.assessment, other.assessment, labels=labels).savefig(tmp / "comparison.png", dpi=120)
     summary = result.summary()
     for key, value in summary.items():
         if isinstance(value, float):
@@ -186,8 +200,27 @@ def _cmd_simulate(args) -> int:
             print(f"{key:<40} {value}")
     if result.assessment is not None:
         print(_floor_table(result.assessment, summary))
+    if other is not None:
+        print(f"\ncomparison case {_case_label(other.scenario, scenario.compare)} (results in {out / 'compare'}):")
+        print(_floor_table(other.assessment, other.summary()))
+        print(f"comparison figure: {out / 'comparison.png'}")
     print(f"results written to {out}")
     return EXIT_OK
+
+
+def _case_label(scenario, paths) -> str:
+    """The values a comparison changes, for people: "train.speed 80 km/h"."""
+    parts = []
+    for path in paths:
+        node = scenario.model_dump()
+        for key in path.split("."):
+            node = node[int(key)] if isinstance(node, list) else node.get(key) if isinstance(node, dict) else None
+        if path.endswith("speed") and isinstance(node, (int, float)):
+            text = f"{node * 3.6:.4g} km/h"
+        else:
+            text = _show(node)
+        parts.append(text if len(paths) == 1 else f"{path} {text}")
+    return ", ".join(parts)
 
 
 def _floor_table(assessment, summary: dict) -> str:

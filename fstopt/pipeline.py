@@ -64,12 +64,16 @@ class SimulationResult:
         """Write tables, figures and summary.json into ``out_dir``, atomically."""
         out_dir = Path(out_dir)
         with atomic_directory(out_dir) as tmp:
-            atomic_write_text(tmp / "scenario.yaml", yaml.safe_dump(self.scenario.model_dump(mode="json"), sort_keys=False))
-            for stage_obj in (self.irregularity, self.track, self.assessment):
-                if stage_obj is not None and hasattr(stage_obj, "save"):
-                    stage_obj.save(tmp)
-            atomic_write_json(tmp / "summary.json", self.summary())
+            self.write_into(tmp)
         return out_dir
+
+    def write_into(self, folder: Path) -> None:
+        """Write the files of :meth:`save` into an existing folder (the caller makes it atomic)."""
+        atomic_write_text(folder / "scenario.yaml", yaml.safe_dump(self.scenario.model_dump(mode="json"), sort_keys=False))
+        for stage_obj in (self.irregularity, self.track, self.assessment):
+            if stage_obj is not None and hasattr(stage_obj, "save"):
+                stage_obj.save(folder)
+        atomic_write_json(folder / "summary.json", self.summary())
 
 
 def _irregularity_summary(sample) -> dict[str, float]:

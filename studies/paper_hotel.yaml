@@ -18,3 +18,7 @@ assessment:
   standard: jgj_t170
   zone: 1
   period: night
+# `fstopt simulate` also runs the case at 140 km/h and draws the two side by side (the seed's Fig. 9)
+# in comparison.png; the 140 km/h results go to compare/. Sweeps ignore this block.
+compare:
+  train.speed: 140 km/h

@@ -94,9 +94,15 @@ def scenario_from_dict(
     for key, value in (set or {}).items():
         raw = set_path(raw, key, value)
     try:
-        return Scenario.model_validate(raw)
+        scenario = Scenario.model_validate(raw)
     except ValidationError as exc:
         raise format_validation_error(exc, Scenario, source=source) from None
+    if scenario.compare:
+        try:
+            scenario.compared()  # refuse a bad comparison before any work starts
+        except InputError as exc:
+            raise InputError(f"{source}: {exc}" if source else str(exc)) from None
+    return scenario
 
 
 def load_scenario(path: str | Path, set: Mapping[str, Any] | None = None) -> Scenario:
