@@ -11,7 +11,6 @@ modes. It is solved directly at a few frequencies, and by Newmark in time.
 import numpy as np
 import pytest
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 import xarray as xr
 
 from fstopt.config.track import Track
@@ -19,6 +18,7 @@ from fstopt.site import build_site
 from fstopt.site.coupling import (base_stiffness, interaction_forces, site_base_stiffness, slab_in_site_response,
                                   substructure_spring_forces, support_receptance)
 from fstopt.site.response import fft_frequencies
+from fstopt.site.solvers import factorize
 from fstopt.track.slab import slab_modes
 
 from test_site_common import seed_track, tiny_site
@@ -35,7 +35,7 @@ def short_slab_track() -> Track:
 def one_slab(tmp_path_factory):
     """Tiny site, one 25 m seed slab of which 8 of 22 sections stand inside the model."""
     track = seed_track()
-    model = build_site(tiny_site(), track, cache_dir=tmp_path_factory.mktemp("c1"), progress=False)
+    model = build_site(tiny_site(), track, cache_dir=tmp_path_factory.mktemp("c1"), progress=False, reduce=False)
     return model, slab_modes(track.slab)
 
 
@@ -106,6 +106,15 @@ def _augmented(model, slab, line=0):
             "sup": sup, "index": index}
 
 
+def _solve(A, b):
+    """A direct sparse solve of the complex symmetric A (one factorisation)."""
+    fac = factorize(A.tocsr())
+    try:
+        return fac.solve(np.asarray(b, dtype=complex))
+    finally:
+        fac.release()
+
+
 def _augmented_solve(model, slab, aug, psi_f, forces, f_hz):
     """Receiver displacements and invert spring forces for fastener forces on each site slab."""
     w = 2 * np.pi * f_hz
@@ -114,7 +123,7 @@ def _augmented_solve(model, slab, aug, psi_f, forces, f_hz):
     n, nm = aug["n"], aug["nm"]
     for s in range(aug["slabs"].size):
         rhs[n + s * nm:n + (s + 1) * nm] = psi_f.T @ forces[s]
-    x = spla.splu(A).solve(rhs)
+    x = _solve(A, rhs)
     u = x[:n]
     rec = model.receiver_loads.T @ u
     ks = slab.spring_stiffness_n_m + 1j * w * slab.spring_damping_n_s_m
@@ -133,8 +142,7 @@ def _rigid_base_spring_forces(slab, psi_f, f, f_hz):
 
 def _direct_receptance(model, cols, f_hz):
     S = model.support_loads[:, cols]
-    lu = spla.splu(model.dynamic_matrix(f_hz).tocsc())
-    return np.asarray(S.T @ lu.solve(S.toarray().astype(complex)))
+    return np.asarray(S.T @ _solve(model.dynamic_matrix(f_hz), S.toarray().astype(complex)))
 
 
 # ---------------------------------------------------------------------------
@@ -206,7 +214,7 @@ def test_substructure_matches_the_augmented_system_with_one_partly_covered_slab(
         p = substructure_spring_forces(slab, psi_f, H, F[:, None], [f])[rows, 0]
         assert np.abs(p - p_ref).max() < 1e-6 * np.abs(p_ref).max()
         # receivers from p through the site (direct): the same as the augmented system's
-        u = spla.splu(model.dynamic_matrix(f).tocsc()).solve(model.support_loads[:, aug["cols"]] @ p)
+        u = _solve(model.dynamic_matrix(f), model.support_loads[:, aug["cols"]] @ p)
         r = model.receiver_loads.T @ u
         assert np.abs(r - rec).max() < 1e-6 * np.abs(rec).max()
         # and the check is not trivial: p differs from the rigid-base force by far more than
@@ -231,9 +239,11 @@ def test_reduced_coupling_matches_the_augmented_system_with_three_slabs(three_sl
                        [aug["index"][(int(a), int(b))]]
                        for s, a, b in zip(sup["slab"], sup["section"], sup["side"])])
         p = interaction_forces(T[i:i + 1], H[i:i + 1], p0[:, None])[:, 0]
-        assert np.abs(p - p_ref).max() < 0.01 * np.abs(p_ref).max()
+        # measured 1e-12 (the support model of this small site spans its support responses) and,
+        # through the default reduced model, 1e-6 to 7e-5 at the receivers
+        assert np.abs(p - p_ref).max() < 1e-6 * np.abs(p_ref).max()
         r = model.reduced.response([f], p[:, None], aug["cols"])[:, 0]
-        assert np.abs(r - rec).max() < 0.02 * np.abs(rec).max(), (f, np.abs(r - rec).max() / np.abs(rec).max())
+        assert np.abs(r - rec).max() < 1e-3 * np.abs(rec).max(), (f, np.abs(r - rec).max() / np.abs(rec).max())
 
 
 def _slab_newmark(slab, psi_f, F, dt):
@@ -293,8 +303,9 @@ def test_time_domain_augmented_newmark_matches_the_frequency_domain_coupling(thr
     acc, p = slab_in_site_response(model, slab, forces, keep_tail=True)
     assert acc.sizes["time"] == n_all and p.sizes["time"] == n_all
     err = np.linalg.norm(acc.values - rec_nm) / np.linalg.norm(rec_nm)
-    # Newmark at 2 ms (period error (ωΔt)²/12) and the two reduced models: measured 0.4 %
-    assert err < 0.02, err
+    # Newmark at 2 ms (period error (ωΔt)²/12) and the two reduced models: measured 0.41 %
+    assert err < 0.01, err
     # the tail too: the free vibration after the record
     tail = slice(n_t, None)
-    assert np.linalg.norm(acc.values[:, tail] - rec_nm[:, tail]) < 0.05 * np.linalg.norm(rec_nm[:, tail]) + 1e-12
+    # (measured 2.8 %: the small late ringing, where the period error has accumulated)
+    assert np.linalg.norm(acc.values[:, tail] - rec_nm[:, tail]) < 0.05 * np.linalg.norm(rec_nm[:, tail])
