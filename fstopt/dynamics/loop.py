@@ -513,12 +513,12 @@ def track_forces(X, V, F, T, W):
     adjoint_pair(W.fast_v[0], W.fast_v[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
                  T.fft_offsets, T.fft_phase)
     for r in range(nr):
-        unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ov + r * nm: ov + (r + 1) * nm])
+        _unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ov + r * nm: ov + (r + 1) * nm])
     if spatial:
         adjoint_pair(W.fast_l[0], W.fast_l[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
                      T.fft_offsets, T.fft_phase)
         for r in range(nr):
-            unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ol + r * nm: ol + (r + 1) * nm])
+            _unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ol + r * nm: ol + (r + 1) * nm])
         # torque on the rail: + h F_lat (lever of the foot force) − M_rot
         for r in range(2):
             for j in range(nf):
@@ -526,7 +526,7 @@ def track_forces(X, V, F, T, W):
         adjoint_pair(W.tmp[0], W.tmp[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
                      T.fft_offsets, T.fft_phase)
         for r in range(nr):
-            unfold_add(W.b[r], T.fold_index, T.fold_sign, 1.0, F[ot + r * nm: ot + (r + 1) * nm])
+            _unfold_add(W.b[r], T.fold_index, T.fold_sign, 1.0, F[ot + r * nm: ot + (r + 1) * nm])
 
 
 @njit(cache=True)
@@ -543,14 +543,48 @@ def vehicle_forces(X, V, F, Veh):
 @njit(cache=True)
 def _fold_combo(X, V, base, nm, kx, cx, base2, kx2, cx2, index, sign, out):
     """Fold k (q) + c (q') [+ k2 q2 + c2 q2'] of one rail's modes onto the fastener transform."""
+    nf = out.size
+    two = kx2 != 0.0 or cx2 != 0.0
+    if nm < 2 * nf:
+        # fewer than 2N modes (the default): mode k ≤ N lands on k − 1, mode N < k < 2N on 2N − k − 1,
+        # both with sign +1 (dst.fold_tables); two straight loops instead of a scatter
+        n1 = min(nm, nf)
+        for k in range(n1):
+            val = kx * X[base + k] + cx * V[base + k]
+            if two:
+                val += kx2 * X[base2 + k] + cx2 * V[base2 + k]
+            out[k] = val
+        for k in range(n1, nf):
+            out[k] = 0.0
+        for k in range(nf, nm):
+            val = kx * X[base + k] + cx * V[base + k]
+            if two:
+                val += kx2 * X[base2 + k] + cx2 * V[base2 + k]
+            out[2 * nf - k - 2] += val
+        return
     out[:] = 0.0
     for k in range(nm):
         i = index[k]
         if i >= 0:
             val = kx * X[base + k] + cx * V[base + k]
-            if kx2 != 0.0 or cx2 != 0.0:
+            if two:
                 val += kx2 * X[base2 + k] + cx2 * V[base2 + k]
             out[i] += sign[k] * val
+
+
+@njit(cache=True)
+def _unfold_add(b, index, sign, scale, out):
+    """out_k += scale · sign_k · b[index_k] (dst.unfold_add), with the straight loops of :func:`_fold_combo`."""
+    nf = b.size
+    nm = out.size
+    if nm < 2 * nf:
+        n1 = min(nm, nf)
+        for k in range(n1):
+            out[k] += scale * b[k]
+        for k in range(nf, nm):
+            out[k] += scale * b[2 * nf - k - 2]
+        return
+    unfold_add(b, index, sign, scale, out)
 
 
 @njit(cache=True)
