@@ -155,8 +155,10 @@ def main() -> None:
         sel_b = lb[lb.index.get_level_values("receiver").isin(rb.index)]
         res_a = sel_a[sel_a["resolved"]]["level_dB"].max()
         res_b = sel_b[sel_b["resolved"]]["level_dB"].max()
+        ka, kb = sel_a["level_dB"].idxmax(), sel_b["level_dB"].idxmax()
         rows.append({"floor": int(fl), "VLmax_spring_forces_dB": float(ra["VLmax_band_dB"].max()),
                      "VLmax_slab_in_site_dB": float(rb["VLmax_band_dB"].max()),
+                     "at_spring_forces": [str(ka[0]), float(ka[1])], "at_slab_in_site": [str(kb[0]), float(kb[1])],
                      "VLmax_resolved_spring_forces_dB": float(res_a), "VLmax_resolved_slab_in_site_dB": float(res_b)})
     info["vlmax_by_floor"] = rows
     diff = (lb["level_dB"] - la["level_dB"]).unstack("receiver") if "receiver" in la.index.names else None

@@ -7,6 +7,7 @@ Forces at the track supports → accelerations on the building floors:
 * :func:`receiver_response` — receiver accelerations from support forces (FFT);
 * :func:`reduced_response` — the same straight from the reduced model (fastest);
 * :func:`newmark_response` — the same by Newmark integration of the full model;
+* :func:`slab_in_site_response` — the same with the slabs on their springs on the flexible invert;
 * :func:`export_vtk` — mesh, materials and fields for ParaView.
 
 Submodules are imported on first use so that reading inputs stays fast.
@@ -24,6 +25,9 @@ _EXPORTS = {
     "fft_frequencies": ".response",
     "reduced_response": ".response",
     "newmark_response": ".timedomain",
+    "slab_in_site_response": ".coupling",
+    "coupled_support_forces": ".coupling",
+    "support_model": ".coupling",
     "ReducedModel": ".reduction",
     "reduce_matrices": ".reduction",
     "export_vtk": ".export",
