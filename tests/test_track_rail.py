@@ -64,10 +64,10 @@ def test_paired_sine_transforms_equal_direct_sums(n):
     S = np.sin(np.pi * np.outer(j + 0.5, s) / n)
     f0, f1 = rng.standard_normal(n), rng.standard_normal(n)
     o0, o1 = np.empty(n), np.empty(n)
-    buf, work = np.empty(2 * n, complex), np.empty(2 * n, complex)
-    adjoint_pair(f0, f1, o0, o1, buf, work, plan.factors, plan.twiddles, plan.offsets, plan.phase)
+    buf = np.empty(n, complex)
+    adjoint_pair(f0, f1, o0, o1, buf, plan.phase)
     assert np.allclose(o0, S.T @ f0, atol=1e-11) and np.allclose(o1, S.T @ f1, atol=1e-11)
-    forward_pair(f0, f1, o0, o1, buf, work, plan.factors, plan.twiddles, plan.offsets, plan.phase)
+    forward_pair(f0, f1, o0, o1, buf, plan.phase)
     assert np.allclose(o0, S @ f0, atol=1e-11) and np.allclose(o1, S @ f1, atol=1e-11)
 
 

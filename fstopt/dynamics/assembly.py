@@ -103,7 +103,7 @@ class CoupledSystem:
         z2 = lambda: np.zeros((2, nf))  # noqa: E731
         return Work(
             fold_a=z2(), fold_b=z2(), g=z2(), b=z2(), fast_v=z2(), fast_l=z2(), fast_r=z2(), tmp=z2(),
-            buf=np.zeros(2 * nf, dtype=np.complex128), fft_work=np.zeros(2 * nf, dtype=np.complex128),
+            buf=np.zeros(nf, dtype=np.complex128),
             sines=np.zeros((3, nw)), acc=np.zeros((6, nw)), acc_v=np.zeros((6, nw)), x_wheel=np.zeros(nw),
             rv2=np.zeros((nw, nr, 3)), wf2=np.zeros((nw, 5)), rf2=np.zeros((nw, nr, 3)), rec2=np.zeros((nw, nr, 7)),
             drf=np.zeros((3, nw, nr, 3)), counter=np.zeros(1, dtype=np.int64),
@@ -215,8 +215,8 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
             inv_mass[block_lat_off: block_lat_off + nr * nf] = 1.0 / b.mass_kg
     T = TrackArrays(
         n_rails=nr, n_modes=nm, n_fasteners=nf, spatial=int(track.spatial), support=support, rail_offset=rail_off,
-        rail_k=rail_k, rail_c=rail_c, fold_index=idx, fold_sign=sign, fft_factors=plan.factors,
-        fft_twiddles=plan.twiddles, fft_offsets=plan.offsets, fft_phase=plan.phase, fastener=fastener,
+        rail_k=rail_k, rail_c=rail_c, fold_index=idx, fold_sign=sign, fft_phase=plan.phase,
+        fastener=fastener,
         n_slabs=track.n_slabs, n_slab_modes=nsm, slab_offset=slab_off, slab_lat_offset=slab_lat_off,
         slab_of_fastener=slab_of, fastener_arm=np.ascontiguousarray(arm), slab_shapes=shapes, slab_slopes=slopes,
         slab_k=slab_k, slab_c=slab_c, slab_k_t=np.ascontiguousarray(slab_k.T),

@@ -70,9 +70,6 @@ class TrackArrays(NamedTuple):
     rail_c: np.ndarray  # (3, n_modes) modal damping
     fold_index: np.ndarray  # int64 (n_modes,)
     fold_sign: np.ndarray  # (n_modes,)
-    fft_factors: np.ndarray
-    fft_twiddles: np.ndarray
-    fft_offsets: np.ndarray
     fft_phase: np.ndarray
     fastener: np.ndarray  # (7,) k_v, c_v, k_l, c_l, k_rot, c_rot, foot height
     n_slabs: int
@@ -143,8 +140,7 @@ class Work(NamedTuple):
     fast_l: np.ndarray  # (2, n_f) lateral fastener forces
     fast_r: np.ndarray  # (2, n_f) rotational fastener moments
     tmp: np.ndarray  # (2, n_f)
-    buf: np.ndarray  # complex (2 n_f,)
-    fft_work: np.ndarray  # complex (2 n_f,)
+    buf: np.ndarray  # complex (n_f,): input of the sine transforms' FFT
     sines: np.ndarray  # (3, n_w): recurrence state sin kθ, sin (k−1)θ, 2 cos θ
     acc: np.ndarray  # (6, n_w): rail [dir × rail] displacement at the wheels (then the forces to inject)
     acc_v: np.ndarray  # (6, n_w): rail velocity at the wheels
@@ -407,8 +403,7 @@ def track_forces(X, V, F, T, W):
             _fold_combo(X, V, ov + r * nm, nm, kv, cv, 0, 0.0, 0.0, T.fold_index, T.fold_sign, W.fold_a[r])
         else:
             W.fold_a[r, :] = 0.0
-    forward_pair(W.fold_a[0], W.fold_a[1], W.g[0], W.g[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
-                 T.fft_offsets, T.fft_phase)
+    forward_pair(W.fold_a[0], W.fold_a[1], W.g[0], W.g[1], W.buf, T.fft_phase)
     if spatial:
         for r in range(2):
             if r < nr:
@@ -419,10 +414,8 @@ def track_forces(X, V, F, T, W):
             else:
                 W.fold_a[r, :] = 0.0
                 W.fold_b[r, :] = 0.0
-        forward_pair(W.fold_a[0], W.fold_a[1], W.fast_l[0], W.fast_l[1], W.buf, W.fft_work, T.fft_factors,
-                     T.fft_twiddles, T.fft_offsets, T.fft_phase)
-        forward_pair(W.fold_b[0], W.fold_b[1], W.fast_r[0], W.fast_r[1], W.buf, W.fft_work, T.fft_factors,
-                     T.fft_twiddles, T.fft_offsets, T.fft_phase)
+        forward_pair(W.fold_a[0], W.fold_a[1], W.fast_l[0], W.fast_l[1], W.buf, T.fft_phase)
+        forward_pair(W.fold_b[0], W.fold_b[1], W.fast_r[0], W.fast_r[1], W.buf, T.fft_phase)
     # -- support side, one pass: fast_v = g − (k u + c u'), fast_l −= lateral, fast_r −= rotation
     if T.support == 1:
         for s in range(T.n_slabs):
@@ -510,21 +503,18 @@ def track_forces(X, V, F, T, W):
         W.fast_l[r, :] = 0.0
         W.fast_r[r, :] = 0.0
     # -- back onto the rail modes
-    adjoint_pair(W.fast_v[0], W.fast_v[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
-                 T.fft_offsets, T.fft_phase)
+    adjoint_pair(W.fast_v[0], W.fast_v[1], W.b[0], W.b[1], W.buf, T.fft_phase)
     for r in range(nr):
         _unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ov + r * nm: ov + (r + 1) * nm])
     if spatial:
-        adjoint_pair(W.fast_l[0], W.fast_l[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
-                     T.fft_offsets, T.fft_phase)
+        adjoint_pair(W.fast_l[0], W.fast_l[1], W.b[0], W.b[1], W.buf, T.fft_phase)
         for r in range(nr):
             _unfold_add(W.b[r], T.fold_index, T.fold_sign, -1.0, F[ol + r * nm: ol + (r + 1) * nm])
         # torque on the rail: + h F_lat (lever of the foot force) − M_rot
         for r in range(2):
             for j in range(nf):
                 W.tmp[r, j] = hf * W.fast_l[r, j] - W.fast_r[r, j]
-        adjoint_pair(W.tmp[0], W.tmp[1], W.b[0], W.b[1], W.buf, W.fft_work, T.fft_factors, T.fft_twiddles,
-                     T.fft_offsets, T.fft_phase)
+        adjoint_pair(W.tmp[0], W.tmp[1], W.b[0], W.b[1], W.buf, T.fft_phase)
         for r in range(nr):
             _unfold_add(W.b[r], T.fold_index, T.fold_sign, 1.0, F[ot + r * nm: ot + (r + 1) * nm])
 
