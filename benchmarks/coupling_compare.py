@@ -97,6 +97,8 @@ def main() -> None:
     parser.add_argument("--speed", default="80 km/h")
     parser.add_argument("--track", default=None, help="a saved track_response.nc of the same case")
     parser.add_argument("--wait", action="store_true", help="wait for the default reduced model in the cache")
+    parser.add_argument("--check-hz", nargs="*", type=float, default=[],
+                        help="frequencies at which to check the support model's H against direct solves")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -127,6 +129,18 @@ def main() -> None:
                              "frequency_range_hz": list(red_s.frequency_range_hz)}
     info["peak_memory_after_support_model_GB"] = peak_gb()
     print(json.dumps(info["support_model"], default=float), flush=True)
+    if args.check_hz:
+        from fstopt.site.coupling import support_receptance
+
+        t = time.perf_counter()
+        H_red = support_receptance(site, args.check_hz, method="reduced")
+        H_dir = support_receptance(site, args.check_hz, method="direct")
+        err = np.linalg.norm(H_red - H_dir, axis=1) / np.linalg.norm(H_dir, axis=1)  # per column
+        info["support_model_direct_check"] = {
+            "frequency_hz": list(args.check_hz), "max_column_error": [float(e.max()) for e in err],
+            "max_entry_error_of_peak": [float(np.abs(a - b).max() / np.abs(b).max()) for a, b in zip(H_red, H_dir)],
+            "time_s": time.perf_counter() - t}
+        print(json.dumps(info["support_model_direct_check"]), flush=True)
 
     from fstopt.site.cache import reduced_path
 
