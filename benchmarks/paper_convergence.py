@@ -71,7 +71,7 @@ def default_rail_modes() -> int:
     return plan_run(sc, build_vehicle(sc.train, n_wheels=sc.track.rail_count)).n_modes
 
 
-def run_one(name: str, n0: int) -> dict:
+def run_one(name: str, n0: int, save: Path | None = None) -> dict:
     from fstopt.track.slab import slab_modes
 
     dt, factor, slab_hz = RUNS[name]
@@ -91,6 +91,8 @@ def run_one(name: str, n0: int) -> dict:
         traceback.print_exc()
         return out
     wall = time.perf_counter() - t0
+    if save is not None:
+        result.track.save(save)
     s = result.track.summary()
     attrs = result.track.dataset.attrs
     out.update({k: s[k] for k in KEYS})
@@ -113,7 +115,7 @@ def table(rows: dict[str, dict]) -> str:
         r = rows.get(name)
         if r is None:
             continue
-        cells = [name, f"{r['time_step_s']:.0e} s", str(r.get("n_rail_modes", r.get("rail_modes_requested") or "default")),
+        cells = [name, f"{r['time_step_s']:g} s", str(r.get("n_rail_modes", r.get("rail_modes_requested") or "default")),
                  f"{r['n_slab_modes']} ({r['slab_max_frequency_Hz']:.0f} Hz)", f"{r['slab_frequency_Hz']:.2f} Hz"]
         if "error" in r:
             cells += [r["error"][:80]] + [""] * (len(KEYS) - 1) + [f"{r['wall_s']:.0f} s"]
@@ -135,6 +137,7 @@ def main() -> None:
     parser.add_argument("--out", default="results/paper_convergence")
     parser.add_argument("--runs", nargs="+", choices=list(RUNS), default=list(RUNS))
     parser.add_argument("--table", action="store_true", help="only print the table of the runs already written")
+    parser.add_argument("--save", action="store_true", help="also write each run's track response to <out>/<run>/")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -146,7 +149,7 @@ def main() -> None:
             path = out / f"{name}.json"
             if path.exists():
                 continue
-            row = run_one(name, n0)
+            row = run_one(name, n0, out / name if args.save else None)
             path.write_text(json.dumps(row, indent=2) + "\n")
             print(json.dumps(row), flush=True)
     rows = {p.stem: json.loads(p.read_text()) for p in sorted(out.glob("*.json"))}
