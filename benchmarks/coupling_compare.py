@@ -175,6 +175,13 @@ def main() -> None:
                      "at_spring_forces": [str(ka[0]), float(ka[1])], "at_slab_in_site": [str(kb[0]), float(kb[1])],
                      "VLmax_resolved_spring_forces_dB": float(res_a), "VLmax_resolved_slab_in_site_dB": float(res_b)})
     info["vlmax_by_floor"] = rows
+    info["by_receiver"] = {
+        name: {c: {"VLmax_dB": float(overall[c].loc[name, "VLmax_band_dB"]),
+                   "margin_dB": float(overall[c].loc[name, "margin_dB"]), "pass": bool(overall[c].loc[name, "pass"])}
+               for c in overall}
+        for name in a.index}
+    info["verdict_changes"] = [n for n, v in info["by_receiver"].items()
+                               if v["spring_forces"]["pass"] != v["slab_in_site"]["pass"]]
     diff = (lb["level_dB"] - la["level_dB"]).unstack("receiver") if "receiver" in la.index.names else None
     band_diff = lb["level_dB"].to_numpy() - la["level_dB"].to_numpy()
     resolved = la["resolved"].to_numpy()
