@@ -122,7 +122,7 @@ def test_check_estimates_from_stored_compute_times(tmp_path):
     cases = load_study(path).cases
     store = ResultsStore(tmp_path / "results" / "est")
     for case, compute in zip(cases[:2], (60.0, 120.0)):
-        store.write_record({"case_index": case.index, "case_hash": case.hash, "status": "ok",
+        store.write_record({"case_index": case.index, "case_hash": case.hash, "status": "ok", "stage": "irregularity",
                             "wall_time_s": 500.0, "timing": {"compute_s": compute}})
     # 3 cases on 2 workers: 2 rounds of the median 90 s compute time (the wall time is not used).
     line = _check_output(path, tmp_path / "results")
@@ -130,7 +130,8 @@ def test_check_estimates_from_stored_compute_times(tmp_path):
     assert "2 rounds of 90 s" in line and "median compute time of 2 stored cases" in line
 
     for case, wall in zip(cases[:2], (30.0, 50.0)):  # records written before cases were timed
-        store.write_record({"case_index": case.index, "case_hash": case.hash, "status": "ok", "wall_time_s": wall})
+        store.write_record({"case_index": case.index, "case_hash": case.hash, "status": "ok", "stage": "irregularity",
+                            "wall_time_s": wall})
     line = _estimate(store, 3, 2)
     assert "about 1.3 min on 2 workers" in line and "median wall time of 2 stored cases" in line
 
