@@ -273,3 +273,13 @@ def test_the_simulate_command_prints_the_floor_verdicts():
     assert rows["2"][1] == "C" and rows["2"][-1] == "FAIL"
     assert float(rows["2"][4]) == pytest.approx(62.0)  # the night limit of zone 1
     assert "not resolved" in text  # the 63 Hz tone lies above the site model's valid frequency
+
+
+def test_comparison_figure_shades_the_bands_the_site_does_not_resolve():
+    acc = tones(1000.0, 8.0, {"A": [(8.0, 10 ** (55 / 20) * A0)]}, floors=[1], directions=["z"])
+    res = assess(acc, Assessment(standard="jgj_t170", zone=1, period="night"), resolved_up_to_hz=31.0)
+    fig = plot_comparison(res, res, labels=("80 km/h", "140 km/h"))
+    (span,) = fig.axes[0].patches
+    bands = list(res.bands.index)
+    # the 31.5 Hz band reaches 35.5 Hz, above the valid 31 Hz: shading starts there
+    assert span.get_x() == pytest.approx(bands.index(31.5) - 0.5)

@@ -187,11 +187,14 @@ def plot_comparison(a, b, labels=("case a", "case b"), *, receivers=None, by_flo
         _set_level_limits(ax, [series_a[key].loc[bands, "level_dB"].to_numpy(),
                                series_b[key].loc[bands, "level_dB"].to_numpy()],
                           list(a.info["limit_lines_dB"].values()))
+        resolved = (a.levels.groupby(level="band", sort=False)["resolved"].all().reindex(bands).fillna(False)
+                    & b.levels.groupby(level="band", sort=False)["resolved"].all().reindex(bands).fillna(False))
+        _shade_unresolved(ax, resolved.to_numpy())
         ax.set_xticks(x, _band_labels(bands), rotation=70, fontsize=7)
         ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    axes[0, 0].set_ylabel(_ylabel(a))
+    fig.supylabel(_ylabel(a))
     axes[0, 0].legend(fontsize=7)
     fig.supxlabel("centre frequency of one-third octave (Hz)")
     fig.tight_layout()
