@@ -104,6 +104,9 @@ def _cmd_check(args) -> int:
             mark = "stored" if case in stored else "to run"
             print(f"  case {case.index:>3}  {case.hash}  {mark:<7} {params}")
         print(_estimate(store, len(study.cases) - len(stored), study.spec.execution.workers))
+        site_line = _site_cache_line([c for c in study.cases if c not in stored])
+        if site_line:
+            print(site_line)
         print("\nbase scenario (case 0):")
         print(describe(study.cases[0].scenario))
         return EXIT_OK
@@ -206,6 +209,34 @@ def _cmd_simulate(args) -> int:
         print(f"comparison figure: {out / 'comparison.png'}")
     print(f"results written to {out}")
     return EXIT_OK
+
+
+def _site_cache_line(cases) -> str | None:
+    """Which site models the cases to run need and whether the cache already holds them."""
+    try:
+        from .site.cache import cache_folder
+        from .site.model import site_hash, track_support_layout
+    except ImportError:
+        return None
+    needed = {}
+    for case in cases:
+        sc = case.scenario
+        if sc.site is None:
+            continue
+        try:
+            needed.setdefault(site_hash(sc.site, track_support_layout(sc.site, sc.track)), case.index)
+        except Exception:
+            continue  # that case's own run will say what is wrong
+    if not needed:
+        return None
+    folder = cache_folder()
+    cached = [h for h in needed if folder is not None and (folder / f"site-{h}.npz").is_file()]
+    missing = [h for h in needed if h not in cached]
+    text = (f"site models: {len(needed)} needed, {len(cached)} in the cache ({folder})")
+    if missing:
+        text += (f"; {len(missing)} to build before the cases: {', '.join(missing)} (the shipped seed_hotel site "
+                 "takes about 5 minutes and 6.4 GB on 2 cores)")
+    return text
 
 
 def _case_label(scenario, paths) -> str:

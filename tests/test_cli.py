@@ -58,3 +58,23 @@ def test_bad_study_exits_2(tmp_path):
 def test_missing_file_exits_2(tmp_path):
     r = fstopt("check", str(tmp_path / "nope.yaml"))
     assert r.returncode == 2 and "file not found" in r.stderr
+
+
+def test_check_says_which_site_models_are_cached(tmp_path):
+    import os
+    import re
+
+    env = {**os.environ, "FSTOPT_CACHE": str(tmp_path / "cache"), "FSTOPT_RESULTS": str(tmp_path / "results")}
+
+    def site_line():
+        r = subprocess.run([sys.executable, "-m", "fstopt", "check", str(STUDIES / "speed.yaml")], capture_output=True,
+                           text=True, cwd=ROOT, env=env, timeout=120)
+        assert r.returncode == 0, r.stderr
+        return next(line for line in r.stdout.splitlines() if line.startswith("site models:"))
+
+    line = site_line()
+    assert "1 needed, 0 in the cache" in line  # six speeds, one site layout
+    (key,) = re.findall(r"to build before the cases: ([0-9a-f]{16})", line)
+    (tmp_path / "cache").mkdir()
+    (tmp_path / "cache" / f"site-{key}.npz").write_bytes(b"")
+    assert "1 needed, 1 in the cache" in site_line()
