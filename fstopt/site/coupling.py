@@ -296,16 +296,9 @@ def coupled_support_forces(model, slab, support_forces: xr.DataArray, *, line: i
     """
     from scipy import fft as sfft
 
-    from .response import _padded_length, _time_step, align_forces
+    from .response import support_spectra
 
-    dt = _time_step(support_forces)
-    cols = model.support_columns(line)
-    sup = model.support_points.iloc[cols]
-    P0, dropped = align_forces(support_forces, sup)
-    n_t = P0.shape[1]
-    n = _padded_length(n_t, dt, tail_s)
-    bins = np.fft.rfftfreq(n, dt)
-    Pw = sfft.rfft(P0, n=n, axis=1)
+    dt, cols, sup, dropped, _, n, bins, Pw = support_spectra(model, support_forces, line=line, tail_s=tail_s)
     if method == "reduced":
         lo, hi = support_model(model, line=line).frequency_range_hz
     else:

@@ -88,6 +88,27 @@ def align_forces(forces: xr.DataArray, supports) -> tuple[np.ndarray, int]:
     return out, len(labels) - used
 
 
+def support_spectra(model, support_forces: xr.DataArray, *, line: int = 0, tail_s: float = 2.0):
+    """The forces of one line's supports in the site, zero-padded and transformed: the input
+    of every frequency-domain response.
+
+    Returns
+    -------
+    (dt, cols, sup, dropped, n_t, n, bins, spectra)
+        Time step [s]; the line's support columns and their rows of ``support_points``; how
+        many force labels lie outside the site; record and padded lengths; the rFFT bins
+        [Hz]; the (support, bin) spectra.
+    """
+    dt = _time_step(support_forces)
+    cols = model.support_columns(line)
+    sup = model.support_points.iloc[cols]
+    forces, dropped = align_forces(support_forces, sup)
+    n_t = forces.shape[1]
+    n = _padded_length(n_t, dt, tail_s)
+    bins = np.fft.rfftfreq(n, dt)
+    return dt, cols, sup, dropped, n_t, n, bins, sfft.rfft(forces, n=n, axis=1)
+
+
 def reduced_response(model, support_forces: xr.DataArray, *, line: int = 0, tail_s: float = 2.0,
                      keep_tail: bool = False) -> xr.DataArray:
     """Receiver accelerations straight from the reduced model (no transfer tensor formed).
@@ -111,14 +132,7 @@ def reduced_response(model, support_forces: xr.DataArray, *, line: int = 0, tail
     xarray.DataArray
         dims (receiver, time), m/s².
     """
-    dt = _time_step(support_forces)
-    cols = model.support_columns(line)
-    sup = model.support_points.iloc[cols]
-    F, dropped = align_forces(support_forces, sup)
-    n_t = F.shape[1]
-    n = _padded_length(n_t, dt, tail_s)
-    bins = np.fft.rfftfreq(n, dt)
-    Fw = sfft.rfft(F, n=n, axis=1)
+    dt, cols, sup, dropped, n_t, n, bins, Fw = support_spectra(model, support_forces, line=line, tail_s=tail_s)
     Aw = np.zeros((len(model.receivers), bins.size), dtype=np.complex128)
     pos = bins > 0
     w = 2.0 * np.pi * bins[pos]
