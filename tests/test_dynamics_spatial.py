@@ -65,8 +65,8 @@ def lateral_run(n_modes):
     system = build_coupled(tm, veh, None, track, (x0, x0 + 0.3))
     params = np.array([[Q, P, M_T]])
     # constant loads in three directions (law 2): Q outward, P down, M_T outward on each rail
-    system = replace(system, contact=constant_rail_loads,
-                     Veh=system.Veh._replace(params=params, rail_velocity=1, law=CONTACT_LAWS.index(constant_rail_loads)))
+    system = replace(system, Veh=system.Veh._replace(params=params, rail_velocity=1,
+                                                     law=CONTACT_LAWS.index(constant_rail_loads)))
     res = simulate_system(system, 1.2, 1e-4, output_step_s=1e-3, rail_points_m=[point], policy="adapt")
     return track, tm, res, point, x0
 

@@ -81,8 +81,12 @@ class CoupledSystem:
     T: TrackArrays
     Veh: VehicleArrays
     Irr: IrregularityArrays
-    contact: object
     cache: dict = field(default_factory=dict)
+
+    @property
+    def contact(self):
+        """The compiled contact law the loop runs (``Veh.law`` chooses it)."""
+        return CONTACT_LAWS[self.Veh.law]
 
     @property
     def n_track(self) -> int:
@@ -239,7 +243,7 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
     if run_x_range_m is None:
         run_x_range_m = (float(vehicle.wheelset_x0_m.min()), float(vehicle.wheelset_x0_m.max()))
     irr = irregularity_arrays(irregularity, *run_x_range_m)
-    return CoupledSystem(track, vehicle, T, Veh, irr, law)
+    return CoupledSystem(track, vehicle, T, Veh, irr)
 
 
 def _mean_inv_mass(track: TrackModel) -> np.ndarray:
