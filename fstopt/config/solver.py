@@ -44,8 +44,10 @@ class Solver(FstModel):
     slab_output_points: list[Distance] | None = Field(None, description="x of recorded slab displacements; default zone middle")
     creep_rail_velocity: Literal["lateral_vertical", "all", "none"] = Field(
         "lateral_vertical",
-        description="rail velocities seen by the spatial creepages; 'all' adds the rail roll rate, which the "
-        "explicit step carries only with Δt ≈ 1e-5 s (docs/dynamics.md)",
+        description="rail velocities seen by the spatial creepages. 'lateral_vertical' (default) is meant for the "
+        "default Δt = 1e-4 s: below 5e-5 s its partial kinematics give a spurious ~700 Hz oscillation. 'all' adds "
+        "the rail roll rate (consistent kinematics, the same results as the default; needs Δt ≤ 5e-5 s); "
+        "'none' leaves the rail velocities out (docs/dynamics.md)",
     )
     start: Literal["static", "rest"] = Field(
         "static",
