@@ -150,3 +150,16 @@ def test_start_procedure_is_checked():
     base["solver"]["start"] = "moving"
     with pytest.raises(InputError, match="solver.start"):
         scenario_from_dict(base)
+
+
+def test_a_small_step_with_the_partial_creep_kinematics_is_warned_about():
+    from fstopt.dynamics.simulate import creep_kinematics_warning
+
+    base = yaml.safe_load((STUDIES / "paper_hotel.yaml").read_text())
+    assert creep_kinematics_warning(scenario_from_dict(base)) is None  # the default: 1e-4 s
+    small = scenario_from_dict(base, set={"solver.time_step": "2.5e-5 s"})
+    assert "creep_rail_velocity 'all'" in creep_kinematics_warning(small)
+    consistent = scenario_from_dict(base, set={"solver.time_step": "2.5e-5 s", "solver.creep_rail_velocity": "all"})
+    assert creep_kinematics_warning(consistent) is None
+    vertical = scenario_from_dict(base, set={"solver.time_step": "2.5e-5 s", "train.model": "vertical"})
+    assert creep_kinematics_warning(vertical) is None  # no creep in the vertical car

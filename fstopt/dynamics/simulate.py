@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -100,6 +101,21 @@ def simulate_system(system: CoupledSystem, duration_s: float, time_step_s: float
                           slab_first=slab_range[0], rail_points_m=rail_points_m, slab_points_m=slab_points_m)
 
 
+#: Below this step the default creep kinematics give a spurious ~700 Hz oscillation (docs/dynamics.md).
+PARTIAL_CREEP_MIN_STEP_S = 5e-5
+
+
+def creep_kinematics_warning(scenario) -> str | None:
+    """A warning for a spatial run with the partial creep kinematics at a step they are not meant for."""
+    sv = scenario.solver
+    if (scenario.train.model == "spatial" and sv.creep_rail_velocity == "lateral_vertical"
+            and sv.time_step < PARTIAL_CREEP_MIN_STEP_S * (1 - 1e-9)):
+        return (f"solver.time_step {sv.time_step:g} s with solver.creep_rail_velocity 'lateral_vertical': below "
+                f"{PARTIAL_CREEP_MIN_STEP_S:g} s these partial creep kinematics give a spurious ~700 Hz oscillation "
+                "of the wheel/rail forces; for runs with a small step use creep_rail_velocity 'all' (docs/dynamics.md)")
+    return None
+
+
 def prepare(scenario, irregularity=None):
     """The assembled system and run plan of a scenario (no integration)."""
     track_cfg = scenario.track
@@ -146,6 +162,9 @@ def simulate_track(scenario, irregularity=None, *, progress: bool = True) -> Tra
         With the step and the state that blew up.
     """
     sv = scenario.solver
+    note = creep_kinematics_warning(scenario)
+    if note:
+        warnings.warn(note, stacklevel=2)
     try:
         system, plan = prepare(scenario, irregularity)
     except ValueError as exc:
