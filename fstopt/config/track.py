@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from .base import FstModel, PresetModel
+from .base import PresetModel
 from .units import (
     Area,
     Damping,

@@ -231,14 +231,13 @@ def static_state(system: CoupledSystem, time_s: float = 0.0, tol: float = 1e-10,
 
 def _initial_guess(system: CoupledSystem, h, labels, irr, x_w):
     """Vehicle DOFs and contact displacements from the weight shares."""
-    veh, tr = system.vehicle, system.track
+    veh = system.vehicle
     n_v = veh.n_dof
     f0 = np.array([veh.static_wheel_load_N[w] if comp == 1 else 0.0 for (w, r, comp) in labels])
     r0 = h @ f0
     x_v = np.zeros(n_v)
     fixed = []
     for w in range(veh.n_wheelsets):
-        zi = veh.wheelset_dofs[w, 1]
         rails = [r0[i] + irr[w, r, 1] for i, (ww, r, comp) in enumerate(labels) if ww == w and comp == 1]
         g = hertz_coefficient(veh.wheel_radius_m[w])
         for c in range(5):

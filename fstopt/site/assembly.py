@@ -173,7 +173,6 @@ def surface_matrix(mesh: BoxMesh, faces: list[tuple[int, int, int]], tensors: np
     scipy.sparse.csr_matrix
     """
     ref = mesh.reference
-    m = ref.n_nodes
     rows, cols, vals = [], [], []
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     h = mesh.element_size_m
