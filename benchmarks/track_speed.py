@@ -22,6 +22,7 @@ from fstopt.config.scenario import Scenario
 from fstopt.dynamics import prepare
 from fstopt.dynamics.assembly import make_recorder
 from fstopt.dynamics.run import integrate
+from fstopt.dynamics.simulate import with_creep_step
 from fstopt.dynamics.static import quasi_static_start
 
 
@@ -36,6 +37,7 @@ def scenario(model: str, n_cars: int, speed: str = "80 km/h") -> Scenario:
 def measure(model: str, n_cars: int, seconds: float, dt: float = 1e-4) -> dict:
     t0 = time.perf_counter()
     system, plan = prepare(scenario(model, n_cars))
+    system = with_creep_step(system, dt)  # as a run integrates it (the implicit creep step included)
     t_prepare = time.perf_counter() - t0
     t0 = time.perf_counter()
     x0, v0 = quasi_static_start(system)

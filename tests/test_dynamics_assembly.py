@@ -24,3 +24,44 @@ def test_loop_forces_equal_the_sparse_matrices(support, spatial):
     ref = -(K @ X + C @ V)
     assert np.max(np.abs(F - ref)) < 1e-12 * np.max(np.abs(ref))
     assert np.allclose(M.diagonal(), 1.0 / system.T.inv_mass)
+
+
+@pytest.mark.parametrize("spatial", [False, True])
+def test_loop_forces_equal_the_sparse_matrices_on_an_asymmetric_slab(spatial):
+    """Rails off the slab's centre line: no mode keeps a parity under the two rails, and the loop's
+    slab pass must fall back to a column per mode and rail half-sum/difference."""
+    track = Track(preset="seed_fst")
+    tm = build_track(track, 60.0, 150, spatial=spatial)
+    on = tm.slab_of_fastener >= 0
+    local = tm.fastener_x_m - tm.slab_x0_m[np.maximum(tm.slab_of_fastener, 0)]
+    for r, y in enumerate(tm.rail_y_m + np.array([0.13, 0.31])):  # both rails moved, by different amounts
+        tm.fastener_slab_shapes[r, on] = tm.slab.shapes(local[on], y)
+        tm.fastener_slab_slopes[r, on] = tm.slab.shapes(local[on], y, "y")
+    veh = moving_force_system([0.0, 0.0], [20.0, 40.0], 1.0, n_wheels=2)
+    system = build_coupled(tm, veh, None, track)
+    # every mode takes a column in both groups but bounce and pitch, which do not vary across the width
+    assert system.T.slab_column_modes.size == 2 * tm.n_slab_modes - 2
+    M, C, K = tm.matrices()
+    rng = np.random.default_rng(8)
+    X = rng.standard_normal(system.n_total) * 1e-3
+    V = rng.standard_normal(system.n_total) * 1e-2
+    F, _ = system.forces(0.0, X, V)
+    ref = -(K @ X + C @ V)
+    assert np.max(np.abs(F - ref)) < 1e-12 * np.max(np.abs(ref))
+
+
+def test_a_symmetric_slab_needs_one_column_per_mode():
+    """The Table 2 slab is symmetric about the track centre line: every plate mode is symmetric or
+    antisymmetric, so each takes one column (shape and slope together) instead of one per rail."""
+    track = Track(preset="seed_fst")
+    tm = build_track(track, 60.0, 150, spatial=True)
+    system = build_coupled(tm, moving_force_system([0.0, 0.0], [20.0, 40.0], 1.0, n_wheels=2), None, track)
+    T = system.T
+    assert sorted(T.slab_column_modes.tolist()) == list(range(tm.n_slab_modes))
+    assert T.slab_shape_rows.shape == (tm.n_fasteners, tm.n_slab_modes)
+    # the first group are the symmetric modes: equal shapes under both rails
+    sh = tm.fastener_slab_shapes[:, tm.slab_of_fastener >= 0]
+    first = T.slab_column_modes[:T.slab_n_first]
+    second = T.slab_column_modes[T.slab_n_first:]
+    assert np.array_equal(sh[0][:, first], sh[1][:, first])
+    assert np.array_equal(sh[0][:, second], -sh[1][:, second])

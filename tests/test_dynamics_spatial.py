@@ -131,3 +131,42 @@ def test_spatial_car_static_loads_and_a_short_run():
     q = ds["lateral_force"].values
     assert np.allclose(q[:, 0, :], q[:, 1, :], atol=1e-3 * share)
     assert res.summary()["Q_over_P_max"] < 0.2
+
+
+def test_creep_jacobian_equals_central_differences_of_the_contact_law():
+    """The implicit creep step's Jacobian is taken as rank one (the rail's velocity enters only
+    through the lateral creepage); against three central differences of the contact law itself."""
+    from fstopt.contact.spatial import wheel_rail_forces
+    from fstopt.dynamics import loop
+
+    sc = Scenario(train={"cars": [{"preset": "a_type_motor"}], "speed": "80 km/h", "model": "spatial"},
+                  track={"preset": "seed_fst", "support": "rigid"},
+                  solver={"duration": 0.3, "record_length": 10.0, "lead": 5.0})
+    system, _ = prepare(sc)
+    Veh = system.Veh
+    x = static_state(system)
+    v = np.zeros_like(x)
+    rng = np.random.default_rng(5)
+    for c, scale in ((0, 0.02), (2, 0.01), (3, 0.005)):  # lateral, roll and yaw rates: the creepages are not zero
+        v[Veh.ws_dofs[:, c]] = scale * rng.standard_normal(Veh.n_wheelsets)
+    x[Veh.ws_dofs[:, 0]] += 2e-3 * rng.standard_normal(Veh.n_wheelsets)
+    _, W = system.forces(0.0, x, v)
+    rv = W.rail_v.copy()
+    rv[:, :, :] += 1e-3 * rng.standard_normal(rv.shape)  # the law reads all three rates here
+    W.rail_v[:] = rv
+    loop.contact_forces(Veh.law, W.ws_q, W.ws_v, W.rail_q, W.rail_v, W.irr, W.irr_rate, Veh.params, W.wheel_force,
+                        W.rail_force, W.record)
+    loop._creep_jacobian(W, Veh)
+    eps = 1e-7
+    ref = np.zeros_like(W.drf)
+    for c in range(3):
+        out = []
+        for sign in (1.0, -1.0):
+            r2 = rv.copy()
+            r2[:, :, c] += sign * eps
+            wf, rf, rec = np.zeros_like(W.wheel_force), np.zeros_like(W.rail_force), np.zeros((rv.shape[0], 2, 7))
+            wheel_rail_forces(W.ws_q, W.ws_v, W.rail_q, r2, W.irr, W.irr_rate, Veh.params, wf, rf, rec)
+            out.append(rf)
+        ref[c] = (out[0] - out[1]) / (2 * eps)
+    assert np.abs(ref).max() > 1e5  # the creep damping on the rail head: N/(m/s)
+    assert np.max(np.abs(W.drf - ref)) < 1e-3 * np.abs(ref).max()

@@ -46,6 +46,40 @@ def test_free_plate_modes_are_mass_normalised_and_rigid_modes_are_rigid():
     assert np.allclose(bounce, bounce.mean(), rtol=1e-12)
 
 
+@pytest.mark.parametrize("basis", ["free", "free_beam", "simply_supported"])
+def test_plate_modes_are_exactly_symmetric_or_antisymmetric_across_the_width(basis):
+    """A rectangular plate is symmetric about y = b/2, so each mode is even or odd in y − b/2 (the loop
+    relies on it); and each mode's frequency is its Rayleigh quotient, from the plate energies
+    integrated independently (finite-difference curvatures on a Gauss grid)."""
+    a, b = 25.0, 3.3
+    modes = plate_modes(a, b, 0.45, 2500.0, 3.25e10, 0.2, 16, 6, basis=basis)
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, a, 50)
+    y = rng.uniform(0, b / 2, 50)
+    w = modes.evaluate(x, y)
+    w_mirror = modes.evaluate(x, b - y)
+    scale = np.abs(w).max()
+    even = np.all(np.abs(w - w_mirror) < 1e-12 * scale, axis=0)
+    odd = np.all(np.abs(w + w_mirror) < 1e-12 * scale, axis=0)
+    assert np.all(even ^ odd)
+    # ω² = U/T of the mode: ∫ D (w_xx² + w_yy² + 2ν w_xx w_yy + 2(1 − ν) w_xy²) dA / ∫ ρh w² dA
+    g, gw = np.polynomial.legendre.leggauss(60)
+    xs, ys = 0.5 * a * (g + 1), 0.5 * b * (g + 1)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    wt = np.outer(gw, gw) * (a * b / 4)
+    k = 6
+    h = 1e-4
+    f = lambda dx, dy: modes.evaluate((X + dx).ravel(), (Y + dy).ravel())[:, 3:3 + k].reshape(60, 60, k)  # noqa: E731
+    w0 = f(0, 0)
+    wxx = (f(h, 0) - 2 * w0 + f(-h, 0)) / h**2
+    wyy = (f(0, h) - 2 * w0 + f(0, -h)) / h**2
+    wxy = (f(h, h) - f(h, -h) - f(-h, h) + f(-h, -h)) / (4 * h * h)
+    rigidity = 3.25e10 * 0.45**3 / (12 * (1 - 0.2**2))
+    energy = rigidity * np.einsum("xyk,xy->k", wxx**2 + wyy**2 + 2 * 0.2 * wxx * wyy + 2 * 0.8 * wxy**2, wt)
+    kinetic = 2500.0 * 0.45 * np.einsum("xyk,xy->k", w0**2, wt)
+    assert np.allclose(energy / kinetic, modes.omega_rad_s[3:3 + k] ** 2, rtol=1e-4)
+
+
 def beam_on_springs_frequencies(slab, n_elem=300, stiff_factor=1.0):
     """Independent reference: Euler FE beam (the slab as a beam of EI = E b h³/12) on the discrete springs."""
     L, b, h = slab.length, slab.width, slab.thickness

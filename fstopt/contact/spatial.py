@@ -294,7 +294,7 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
         Generalised forces on [y, z, roll, yaw, pitch] (N, N·m).
     rail_force : (n_w, 2, 3), out
         [lateral, vertical, torque about the rail axis] on each rail at the wheel.
-    record : (n_w, 2, 6) or (n_w, 2, 7), out
+    record : (n_w, 2, 6), (n_w, 2, 7) or (n_w, 2, 10), out
         [normal N, vertical P (wheel load, positive pressing the rail down),
         lateral Q (wheel on rail, positive toward the field side), longitudinal
         creep force (positive forward), lateral creep force (in the contact
@@ -302,11 +302,14 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
         each wheel's own mirrored frame)] — lateral quantities are in each
         wheel's own frame, so Q > 0 on both rails means gauge spreading. A 7th
         column, if present, gets the normal approach δn [m] (negative: the
-        separation of a lifted wheel).
+        separation of a lifted wheel); columns 8–10, if present, ∂ξ_y/∂ of the
+        rail's [lateral, vertical, roll] rate [s/m, s/m, s]: the rail's velocity
+        enters the forces only through the lateral creepage ξ_y.
     """
     n_w = ws_q.shape[0]
     geo = np.empty(N_COLUMNS)
     has_gap = record.shape[2] > 6
+    has_creep_direction = record.shape[2] > 9
     for k in range(n_w):
         p = params[k]
         y = ws_q[k, 0]
@@ -430,3 +433,8 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
             record[k, s, 5] = mz
             if has_gap:
                 record[k, s, 6] = approach
+            if has_creep_direction:
+                # ∂ξ_y/∂(rail lateral, vertical, roll rate): the only way the rail's velocity enters
+                record[k, s, 7] = -sg * cos_d / speed
+                record[k, s, 8] = sin_d / speed
+                record[k, s, 9] = sg * (lever * sin_d - head_h * cos_d) / speed

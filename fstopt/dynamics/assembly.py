@@ -109,13 +109,14 @@ class CoupledSystem:
             fold_a=z2(), fold_b=z2(), g=z2(), b=z2(), fast_v=z2(), fast_l=z2(), fast_r=z2(), tmp=z2(),
             buf=np.zeros(nf, dtype=np.complex128),
             sines=np.zeros((3, nw)), acc=np.zeros((6, nw)), acc_v=np.zeros((6, nw)), x_wheel=np.zeros(nw),
-            rv2=np.zeros((nw, nr, 3)), wf2=np.zeros((nw, 5)), rf2=np.zeros((nw, nr, 3)), rec2=np.zeros((nw, nr, 7)),
+            rv2=np.zeros((nw, nr, 3)), wf2=np.zeros((nw, 5)), rf2=np.zeros((nw, nr, 3)), rec2=np.zeros((nw, nr, 10)),
             drf=np.zeros((3, nw, nr, 3)), counter=np.zeros(1, dtype=np.int64),
             ws_q=np.zeros((nw, 5)), ws_v=np.zeros((nw, 5)), rail_q=np.zeros((nw, nr, 3)),
             rail_v=np.zeros((nw, nr, 3)), irr=np.zeros((nw, nr, 2)), irr_rate=np.zeros((nw, nr, 2)),
-            wheel_force=np.zeros((nw, 5)), rail_force=np.zeros((nw, nr, 3)), record=np.zeros((nw, nr, 7)),
-            slab_y=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
-            slab_y2=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
+            wheel_force=np.zeros((nw, 5)), rail_force=np.zeros((nw, nr, 3)), record=np.zeros((nw, nr, 10)),
+            slab_y=np.zeros((max(self.track.n_slabs, 1), self.T.slab_column_modes.size)),
+            slab_y2=np.zeros((max(self.track.n_slabs, 1), self.T.slab_column_modes.size)),
+            slab_acc=np.zeros((max(self.track.n_slabs, 1), self.T.slab_column_modes.size)),
             slab_f=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
             slab_f2=np.zeros((max(self.track.n_slabs, 1), max(self.track.n_slab_modes, 1))),
             sine_table=np.zeros((self.track.n_modes, nw)), rail_modal=np.zeros((12, self.track.n_modes)),
@@ -191,6 +192,7 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
     arm = np.zeros(nf)
     slab_of = -np.ones(nf, dtype=np.int64)
     shapes, slopes = empty3, empty3
+    on_slab = np.zeros(nf, dtype=bool)
     if track.slab is not None:
         slab_off = blocks["slab.vertical"][0]
         inv_mass[slab_off: slab_off + track.n_slabs * nsm] = 1.0  # mass-normalised plate modes
@@ -199,6 +201,7 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
         slab_of = track.slab_of_fastener.astype(np.int64)
         shapes = np.ascontiguousarray(track.fastener_slab_shapes)
         slopes = np.ascontiguousarray(track.fastener_slab_slopes)
+        on_slab = slab_of >= 0
         centre = track.slab_x0_m[np.maximum(slab_of, 0)] + 0.5 * track.slab.length_m
         arm = track.fastener_x_m - centre
         if track.spatial:
@@ -217,12 +220,14 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
         if track.spatial:
             block_lat_off = blocks["block.lateral"][0]
             inv_mass[block_lat_off: block_lat_off + nr * nf] = 1.0 / b.mass_kg
+    shape_rows, slope_rows, column_modes, n_first = rail_pair_columns(shapes, slopes, on_slab)
     T = TrackArrays(
         n_rails=nr, n_modes=nm, n_fasteners=nf, spatial=int(track.spatial), support=support, rail_offset=rail_off,
         rail_k=rail_k, rail_c=rail_c, fold_index=idx, fold_sign=sign, fft_phase=plan.phase,
         fastener=fastener,
         n_slabs=track.n_slabs, n_slab_modes=nsm, slab_offset=slab_off, slab_lat_offset=slab_lat_off,
-        slab_of_fastener=slab_of, fastener_arm=np.ascontiguousarray(arm), slab_shapes=shapes, slab_slopes=slopes,
+        slab_of_fastener=slab_of, fastener_arm=np.ascontiguousarray(arm), slab_shape_rows=shape_rows,
+        slab_slope_rows=slope_rows, slab_column_modes=column_modes, slab_n_first=n_first,
         slab_k=slab_k, slab_c=slab_c, slab_k_t=np.ascontiguousarray(slab_k.T),
         slab_c_t=np.ascontiguousarray(slab_c.T), slab_lat_k=slab_lat_k, slab_lat_c=slab_lat_c, block_offset=block_off,
         block_lat_offset=block_lat_off, block=block, rail_length=float(track.rail_length_m), inv_mass=inv_mass,
@@ -244,6 +249,55 @@ def build_coupled(track: TrackModel, vehicle: VehicleSystem, irregularity=None, 
         run_x_range_m = (float(vehicle.wheelset_x0_m.min()), float(vehicle.wheelset_x0_m.max()))
     irr = irregularity_arrays(irregularity, *run_x_range_m)
     return CoupledSystem(track, vehicle, T, Veh, irr)
+
+
+def rail_pair_columns(shapes: np.ndarray, slopes: np.ndarray, on_slab: np.ndarray, rel_tol: float = 1e-12):
+    """The slab modes under the rails of each fastener, as the loop reads them.
+
+    With two rails the shapes φ (and the cross slopes ψ = ∂φ/∂y) enter as their half
+    sum S and half difference D over the rails: φ_right = S + D, φ_left = S − D. A
+    mode symmetric about the track centre line has D = 0 in its shape and S = 0 in
+    its slope; an antisymmetric one the reverse. Columns come in two groups: the
+    first pairs a shape S part with a slope D part, the second a shape D part with a
+    slope S part. A symmetric slab (plate modes of one parity each,
+    :mod:`fstopt.track.plate`) then needs one column per mode, half the multiply-adds
+    and memory of both rails apart; a mode of no parity takes a column in each
+    group, so an asymmetric slab costs what it did. A part counts as absent only
+    where it is below ``rel_tol`` of the largest value on every fastener. With one
+    rail S = φ, ψ and D = 0.
+
+    Returns
+    -------
+    shape_rows, slope_rows : ndarray (n_fasteners, n_columns)
+    modes : int64 ndarray (n_columns,)
+        The slab mode of each column.
+    n_first : int
+        Columns of the first group.
+    """
+    nr, nf, nm = shapes.shape
+
+    def parts(a):
+        if nr == 2:
+            return 0.5 * (a[1] + a[0]), 0.5 * (a[1] - a[0])
+        return a[0], np.zeros_like(a[0])
+
+    def present(part, full):
+        if not on_slab.any():
+            return np.zeros(nm, dtype=bool)
+        scale = max(float(np.abs(full[:, on_slab]).max()), 1e-300)
+        return np.abs(part[on_slab]).max(axis=0) > rel_tol * scale
+
+    shape_s, shape_d = parts(shapes)
+    slope_s, slope_d = parts(slopes)
+    first = present(shape_s, shapes) | present(slope_d, slopes)
+    second = present(shape_d, shapes) | present(slope_s, slopes)
+    m1, m2 = np.nonzero(first)[0], np.nonzero(second)[0]
+    shape_rows = np.concatenate([shape_s[:, m1], shape_d[:, m2]], axis=1)
+    slope_rows = np.concatenate([slope_d[:, m1], slope_s[:, m2]], axis=1)
+    shape_rows[~on_slab] = 0.0
+    slope_rows[~on_slab] = 0.0
+    modes = np.concatenate([m1, m2]).astype(np.int64)
+    return np.ascontiguousarray(shape_rows), np.ascontiguousarray(slope_rows), modes, int(m1.size)
 
 
 def _mean_inv_mass(track: TrackModel) -> np.ndarray:

@@ -78,8 +78,10 @@ class TrackArrays(NamedTuple):
     slab_lat_offset: int
     slab_of_fastener: np.ndarray  # int64 (n_fasteners,)
     fastener_arm: np.ndarray  # (n_fasteners,) x_j − slab centre
-    slab_shapes: np.ndarray  # (n_rails, n_fasteners, n_slab_modes)
-    slab_slopes: np.ndarray  # (n_rails, n_fasteners, n_slab_modes)
+    slab_shape_rows: np.ndarray  # (n_fasteners, n_cols): slab shapes under the rails (assembly.rail_pair_columns)
+    slab_slope_rows: np.ndarray  # (n_fasteners, n_cols): their cross slopes ∂w/∂y
+    slab_column_modes: np.ndarray  # int64 (n_cols,): slab mode of each column
+    slab_n_first: int  # columns of the first group (shape half sum, slope half difference)
     slab_k: np.ndarray  # (n_slab_modes, n_slab_modes)
     slab_c: np.ndarray
     slab_k_t: np.ndarray  # their transposes, C-contiguous
@@ -148,7 +150,7 @@ class Work(NamedTuple):
     rv2: np.ndarray  # (n_w, n_r, 3) perturbed rail velocity
     wf2: np.ndarray  # (n_w, 5)
     rf2: np.ndarray  # (n_w, n_r, 3)
-    rec2: np.ndarray  # (n_w, n_r, 7)
+    rec2: np.ndarray  # (n_w, n_r, 10)
     drf: np.ndarray  # (3, n_w, n_r, 3) ∂rail force/∂rail velocity
     counter: np.ndarray  # int64 (1,): force evaluations so far (Jacobian refresh)
     ws_q: np.ndarray  # (n_w, 5)
@@ -159,9 +161,10 @@ class Work(NamedTuple):
     irr_rate: np.ndarray
     wheel_force: np.ndarray  # (n_w, 5)
     rail_force: np.ndarray  # (n_w, n_r, 3)
-    record: np.ndarray  # (n_w, n_r, 7): the six outputs and the normal approach δn [m]
-    slab_y: np.ndarray  # (n_slabs, n_slab_modes)
-    slab_y2: np.ndarray  # (n_slabs, n_slab_modes)
+    record: np.ndarray  # (n_w, n_r, 10): the six outputs, the normal approach δn [m], ∂ξ_y/∂(rail velocity) (spatial law)
+    slab_y: np.ndarray  # (n_slabs, n_cols): k u + c u' of each column's slab mode
+    slab_y2: np.ndarray  # (n_slabs, n_cols): k_rot u + c_rot u'
+    slab_acc: np.ndarray  # (n_slabs, n_cols): fastener forces and moments onto the columns
     slab_f: np.ndarray  # (n_slabs, n_slab_modes): slab modal forces of the springs and the plate
     slab_f2: np.ndarray
     sine_table: np.ndarray  # (n_modes, n_w): sin(kθ_w) at the current instant (wheel_state → wheel_forces)
@@ -269,20 +272,30 @@ JACOBIAN_EVERY = 4
 
 @njit(cache=True)
 def _creep_jacobian(W, Veh):
-    """∂(rail and wheel forces)/∂(rail velocity component c), by one perturbed contact call per component."""
-    eps = 1e-5  # m/s (rad/s for roll): well inside the linear creep range
+    """∂(rail and wheel forces)/∂(rail velocity) at every contact, by one perturbed contact call.
+
+    The rail's velocity enters the contact forces only through the lateral creepage ξ_y,
+    whose gradient h = ∂ξ_y/∂(rail velocity) the contact law records (columns 8–10); the
+    Jacobian is then g hᵀ, rank one per contact, and a single step along h gives g.
+    """
+    eps = 1e-5  # m/s along h: well inside the linear creep range
     nw = Veh.n_wheelsets
-    for c in range(3):
-        for w in range(nw):
-            for r in range(W.rail_v.shape[1]):
-                for i in range(3):
-                    W.rv2[w, r, i] = W.rail_v[w, r, i]
-                W.rv2[w, r, c] += eps
-        contact_forces(Veh.law, W.ws_q, W.ws_v, W.rail_q, W.rv2, W.irr, W.irr_rate, Veh.params, W.wf2, W.rf2, W.rec2)
-        for w in range(nw):
-            for r in range(W.rail_v.shape[1]):
-                for i in range(3):
-                    W.drf[c, w, r, i] = (W.rf2[w, r, i] - W.rail_force[w, r, i]) / eps
+    nr = W.rail_v.shape[1]
+    for w in range(nw):
+        for r in range(nr):
+            hn = math.sqrt(W.record[w, r, 7] ** 2 + W.record[w, r, 8] ** 2 + W.record[w, r, 9] ** 2)
+            scale = 0.0 if hn == 0.0 else eps / hn
+            for c in range(3):
+                W.rv2[w, r, c] = W.rail_v[w, r, c] + scale * W.record[w, r, 7 + c]
+    contact_forces(Veh.law, W.ws_q, W.ws_v, W.rail_q, W.rv2, W.irr, W.irr_rate, Veh.params, W.wf2, W.rf2, W.rec2)
+    for w in range(nw):
+        for r in range(nr):
+            hn = math.sqrt(W.record[w, r, 7] ** 2 + W.record[w, r, 8] ** 2 + W.record[w, r, 9] ** 2)
+            for i in range(3):
+                # ξ_y moved by eps · |h|: g_i = ΔF_i / (eps |h|), J_ic = g_i h_c
+                g = 0.0 if hn == 0.0 else (W.rf2[w, r, i] - W.rail_force[w, r, i]) / (eps * hn)
+                for c in range(3):
+                    W.drf[c, w, r, i] = g * W.record[w, r, 7 + c]
 
 
 @njit(cache=True)
@@ -418,54 +431,7 @@ def track_forces(X, V, F, T, W):
         forward_pair(W.fold_b[0], W.fold_b[1], W.fast_r[0], W.fast_r[1], W.buf, T.fft_phase)
     # -- support side, one pass: fast_v = g − (k u + c u'), fast_l −= lateral, fast_r −= rotation
     if T.support == 1:
-        for s in range(T.n_slabs):
-            sb = T.slab_offset + s * nsm
-            for m in range(nsm):
-                W.slab_y[s, m] = kv * X[sb + m] + cv * V[sb + m]
-                if spatial:
-                    W.slab_y2[s, m] = kr * X[sb + m] + cr * V[sb + m]
-        # flat views and unsigned indices: numba then drops its negative-index wrap-around,
-        # and the mode loops below become vector code (the same sums, reassociated at round-off level)
-        shp = T.slab_shapes.ravel()
-        slp = T.slab_slopes.ravel()
-        sy = W.slab_y.ravel()
-        sy2 = W.slab_y2.ravel()
-        n_m = np.uint64(nsm)
-        for r in range(nr):
-            for j in range(nf):
-                s = T.slab_of_fastener[j]
-                if s < 0:
-                    W.fast_v[r, j] = W.g[r, j]
-                    continue
-                us = np.uint64(s) * n_m
-                sb = np.uint64(T.slab_offset) + us
-                rb = np.uint64(r * nf + j) * n_m
-                if spatial:
-                    hv = 0.0
-                    hr = 0.0
-                    for m in range(n_m):
-                        hv += shp[rb + m] * sy[us + m]
-                        hr += slp[rb + m] * sy2[us + m]
-                    fv = W.g[r, j] - hv
-                    mr = W.fast_r[r, j] - hr
-                    W.fast_v[r, j] = fv
-                    W.fast_r[r, j] = mr
-                    for m in range(n_m):
-                        F[sb + m] += shp[rb + m] * fv + slp[rb + m] * mr
-                    li = T.slab_lat_offset + 2 * s
-                    arm = T.fastener_arm[j]
-                    fl = W.fast_l[r, j] - (kl * (X[li] + arm * X[li + 1]) + cl * (V[li] + arm * V[li + 1]))
-                    W.fast_l[r, j] = fl
-                    F[li] += fl
-                    F[li + 1] += arm * fl
-                else:
-                    hv = 0.0
-                    for m in range(n_m):
-                        hv += shp[rb + m] * sy[us + m]
-                    fv = W.g[r, j] - hv
-                    W.fast_v[r, j] = fv
-                    for m in range(n_m):
-                        F[sb + m] += shp[rb + m] * fv
+        _slab_fasteners(X, V, F, T, W, spatial)
         # the springs and the plate's own stiffness, the same matrices on every slab: one product
         # for all slabs, (slabs × modes)(modes × modes)ᵀ
         n_sd = T.n_slabs * nsm
@@ -517,6 +483,137 @@ def track_forces(X, V, F, T, W):
         adjoint_pair(W.tmp[0], W.tmp[1], W.b[0], W.b[1], W.buf, T.fft_phase)
         for r in range(nr):
             _unfold_add(W.b[r], T.fold_index, T.fold_sign, 1.0, F[ot + r * nm: ot + (r + 1) * nm])
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _slab_fasteners(X, V, F, T, W, spatial):
+    """The slab side of every fastener: its displacement under both rails, the fastener force it
+    gives (fast_v, fast_r, fast_l take it off the rail side), and that force onto the slab modes.
+
+    Columns (assembly.rail_pair_columns) hold the half sum S and half difference D of the
+    two rails' shapes φ and slopes ψ: first group (φ_S, ψ_D), second (φ_D, ψ_S). Then
+    u_right = S + D, u_left = S − D, and a column receives φ_S (f_r + f_l) + ψ_D (m_r − m_l)
+    or φ_D (f_r − f_l) + ψ_S (m_r + m_l).
+    """
+    nr = T.n_rails
+    nf = T.n_fasteners
+    nsm = T.n_slab_modes
+    kv = T.fastener[0]
+    cv = T.fastener[1]
+    kl = T.fastener[2]
+    cl = T.fastener[3]
+    kr = T.fastener[4]
+    cr = T.fastener[5]
+    modes = T.slab_column_modes
+    n_c = modes.size
+    for s in range(T.n_slabs):
+        sb = T.slab_offset + s * nsm
+        for i in range(n_c):
+            m = modes[i]
+            W.slab_y[s, i] = kv * X[sb + m] + cv * V[sb + m]
+            W.slab_y2[s, i] = kr * X[sb + m] + cr * V[sb + m]
+            W.slab_acc[s, i] = 0.0
+    # flat views and unsigned indices: numba then drops its negative-index wrap-around,
+    # and the column loops below become vector code (the same sums, reassociated at round-off level)
+    pa = T.slab_shape_rows.ravel()
+    pb = T.slab_slope_rows.ravel()
+    sy = W.slab_y.ravel()
+    sy2 = W.slab_y2.ravel()
+    acc = W.slab_acc.ravel()
+    u_c = np.uint64(n_c)
+    u_1 = np.uint64(T.slab_n_first)
+    two = nr == 2
+    for j in range(nf):
+        s = T.slab_of_fastener[j]
+        if s < 0:
+            for r in range(nr):
+                W.fast_v[r, j] = W.g[r, j]
+            continue
+        ys = np.uint64(s) * u_c
+        rb = np.uint64(j) * u_c
+        if spatial:
+            hs = 0.0
+            gd = 0.0
+            for i in range(u_1):
+                hs += pa[rb + i] * sy[ys + i]
+                gd += pb[rb + i] * sy2[ys + i]
+            hd = 0.0
+            gs = 0.0
+            for i in range(u_1, u_c):
+                hd += pa[rb + i] * sy[ys + i]
+                gs += pb[rb + i] * sy2[ys + i]
+        else:
+            hs = 0.0
+            for i in range(u_1):
+                hs += pa[rb + i] * sy[ys + i]
+            hd = 0.0
+            for i in range(u_1, u_c):
+                hd += pa[rb + i] * sy[ys + i]
+            gs = 0.0
+            gd = 0.0
+        if two:
+            f0 = W.g[0, j] - (hs - hd)
+            f1 = W.g[1, j] - (hs + hd)
+            W.fast_v[0, j] = f0
+            W.fast_v[1, j] = f1
+            fs = f1 + f0
+            fd = f1 - f0
+        else:
+            f0 = W.g[0, j] - (hs + hd)
+            W.fast_v[0, j] = f0
+            fs = f0
+            fd = 0.0
+        if spatial:
+            if two:
+                m0 = W.fast_r[0, j] - (gs - gd)
+                m1 = W.fast_r[1, j] - (gs + gd)
+                W.fast_r[0, j] = m0
+                W.fast_r[1, j] = m1
+                ms = m1 + m0
+                md = m1 - m0
+            else:
+                m0 = W.fast_r[0, j] - (gs + gd)
+                W.fast_r[0, j] = m0
+                ms = m0
+                md = 0.0
+            for i in range(u_1):
+                acc[ys + i] += pa[rb + i] * fs + pb[rb + i] * md
+            for i in range(u_1, u_c):
+                acc[ys + i] += pa[rb + i] * fd + pb[rb + i] * ms
+            li = T.slab_lat_offset + 2 * s
+            arm = T.fastener_arm[j]
+            sl = kl * (X[li] + arm * X[li + 1]) + cl * (V[li] + arm * V[li + 1])
+            for r in range(nr):
+                fl = W.fast_l[r, j] - sl
+                W.fast_l[r, j] = fl
+                F[li] += fl
+                F[li + 1] += arm * fl
+        else:
+            for i in range(u_1):
+                acc[ys + i] += pa[rb + i] * fs
+            for i in range(u_1, u_c):
+                acc[ys + i] += pa[rb + i] * fd
+    for s in range(T.n_slabs):
+        sb = T.slab_offset + s * nsm
+        for i in range(n_c):
+            F[sb + modes[i]] += W.slab_acc[s, i]
+
+
+@njit(cache=True)
+def slab_under_rails(X, T, s, j):
+    """Displacement of slab ``s`` under the rails at fastener ``j``: (left, right); with one rail both are it."""
+    sb = T.slab_offset + s * T.n_slab_modes
+    hs = 0.0
+    hd = 0.0
+    for i in range(T.slab_column_modes.size):
+        val = T.slab_shape_rows[j, i] * X[sb + T.slab_column_modes[i]]
+        if i < T.slab_n_first:
+            hs += val
+        else:
+            hd += val
+    if T.n_rails == 1:
+        return hs + hd, hs + hd
+    return hs - hd, hs + hd
 
 
 @njit(cache=True)
@@ -875,14 +972,12 @@ def record_output(o, X, A, T, Veh, R, limit, x_ref):
                 R.slab_disp[pi, o] = acc
         # largest slab displacement under the rails over the whole track (every third fastener:
         # the slab bends over metres, not over one spacing)
-        for r in range(nr):
-            for j in range(0, T.n_fasteners, 3):
-                s = T.slab_of_fastener[j]
-                if s >= 0:
-                    sb = T.slab_offset + s * nsm
-                    u = 0.0
-                    for m in range(nsm):
-                        u += T.slab_shapes[r, j, m] * X[sb + m]
+        for j in range(0, T.n_fasteners, 3):
+            s = T.slab_of_fastener[j]
+            if s >= 0:
+                u_left, u_right = slab_under_rails(X, T, s, j)
+                for r in range(nr):
+                    u = u_left if r == 0 else u_right
                     if u > R.extremes[2]:
                         R.extremes[2] = u
                     if u < R.extremes[3]:

@@ -84,9 +84,7 @@ def simulate_system(system: CoupledSystem, duration_s: float, time_step_s: float
     else:
         raise ValueError(f"start must be 'static', 'rest' or 'given', got {start!r}")
     t_static = time.perf_counter() - t0
-    if system.Veh.rail_velocity == 1:
-        # the creep coupling to the rail head is treated implicitly over the run's step
-        system = replace(system, Veh=system.Veh._replace(creep_dt=dt))
+    system = with_creep_step(system, dt)
     t1 = time.perf_counter()
     integrate(system, x_start, v_start, dt, n_steps, recorder, psi, phi, divergence_m, progress)
     wall = time.perf_counter() - t1
@@ -99,6 +97,14 @@ def simulate_system(system: CoupledSystem, duration_s: float, time_step_s: float
     })
     return build_response(system, recorder, output_step_s=out_step, attrs=info, fastener_first=fastener_range[0],
                           slab_first=slab_range[0], rail_points_m=rail_points_m, slab_points_m=slab_points_m)
+
+
+def with_creep_step(system, dt: float):
+    """The system as a run at step ``dt`` integrates it: where the contact reads the rail's
+    velocity, the creep coupling to the rail head is treated implicitly over that step."""
+    if system.Veh.rail_velocity == 1:
+        return replace(system, Veh=system.Veh._replace(creep_dt=dt))
+    return system
 
 
 #: Below this step the default creep kinematics give a spurious ~700 Hz oscillation (docs/dynamics.md).

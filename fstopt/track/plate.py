@@ -165,6 +165,32 @@ def _integrals(kind: str, n: int, length: float, n_gauss: int):
     return e00, e11, e22, e20
 
 
+def _eigh_by_width_parity(stiffness, mass, n_x: int, n_y: int):
+    """The generalised eigenpairs, solved separately for the functions even and odd about y = b/2.
+
+    In all three bases function n across the width has parity (−1)^n about the centre line,
+    so the plate couples only functions of equal parity and every mode is exactly symmetric
+    or antisymmetric. One solve over both sets gives the same modes, but near-coincident
+    frequencies of the two families mix there at the level of the solver's accuracy (1e-9);
+    solved apart they stay exact, which lets the time loop use the symmetry
+    (:func:`fstopt.dynamics.assembly.rail_pair_rows`).
+    """
+    parity = np.tile(np.arange(n_y) % 2, n_x)  # index (m, n) -> m * n_y + n
+    values, vectors = [], []
+    for p in (0, 1):
+        idx = np.nonzero(parity == p)[0]
+        if idx.size == 0:
+            continue
+        w, v = scipy.linalg.eigh(stiffness[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
+        full = np.zeros((stiffness.shape[0], w.size))
+        full[idx] = v
+        values.append(w)
+        vectors.append(full)
+    eigval = np.concatenate(values)
+    order = np.argsort(eigval, kind="stable")
+    return eigval[order], np.concatenate(vectors, axis=1)[:, order]
+
+
 def plate_modes(length_m: float, width_m: float, thickness_m: float, density_kg_m3: float, youngs_modulus_pa: float,
                 poisson_ratio: float, n_x: int = 16, n_y: int = 6, basis: str = "free",
                 max_frequency_hz: float | None = None, n_gauss: int | None = None) -> PlateModes:
@@ -208,7 +234,7 @@ def plate_modes(length_m: float, width_m: float, thickness_m: float, density_kg_
     mass = areal_mass * np.kron(ex00, ey00)
     stiffness = 0.5 * (stiffness + stiffness.T)
     mass = 0.5 * (mass + mass.T)
-    eigval, eigvec = scipy.linalg.eigh(stiffness, mass)
+    eigval, eigvec = _eigh_by_width_parity(stiffness, mass, n_x, n_y)
     n_rigid = 0 if basis == "simply_supported" else 3
     if n_rigid:
         # The null space is spanned exactly by 1, x and y (functions 0 and 1 in
