@@ -358,9 +358,10 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
             mz = 0.0
             if approach > 0.0:
                 if p[P_LAW] == 0.0:
-                    normal = (approach / p[P_G]) ** 1.5
+                    ag = approach / p[P_G]
+                    normal = ag * math.sqrt(ag)
                 else:
-                    normal = hertz_c * approach**1.5
+                    normal = hertz_c * approach * math.sqrt(approach)  # cheaper than ** 1.5
                 arm = b0 + e_wheel
                 yaw_rate = sg * (dpsi + speed * p[P_KAPPA])
                 slip_x = speed * (1.0 - r_w / r0) + r_w * dbeta - yaw_rate * arm
@@ -370,7 +371,7 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
                 xi_x = slip_x / speed
                 xi_y = (slip_y * cos_d - slip_z * sin_d) / speed
                 xi_sp = ((-speed / r0 + dbeta) * sin_d + yaw_rate * cos_d) / speed
-                n13 = normal ** (1.0 / 3.0)
+                n13 = np.cbrt(normal)
                 a = a1 * n13
                 b = b1 * n13
                 c11, c22, c23, c33 = _kalker(a / b)
@@ -378,7 +379,7 @@ def wheel_rail_forces(ws_q, ws_v, rail_q, rail_v, irr, irr_rate, params, wheel_f
                 ab = a * b
                 f11 = g * ab * c11
                 f22 = g * ab * c22
-                f23 = g * ab**1.5 * c23
+                f23 = g * ab * math.sqrt(ab) * c23
                 f33 = g * ab * ab * c33
                 fx = -f11 * xi_x
                 fy = -f22 * xi_y - f23 * xi_sp

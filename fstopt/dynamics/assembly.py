@@ -377,6 +377,8 @@ def make_recorder(system: CoupledSystem, n_out: int, stride: int = 1, fastener_r
         rail_points=rail_points, rail_disp=np.zeros((3, nr, rail_points.shape[0], n_out)), slab_point_slab=sp_slab,
         slab_point_shapes=sp_shapes, slab_disp=np.zeros((len(slab_points_m), n_out)), body_dofs=body,
         body_acc=np.zeros((body.shape[0], 2, n_out)), extremes=extremes,
+        sum_fast=np.zeros((2, nr, fc)), sum_slab=np.zeros((2, sc, nsm)), sum_slab_lat=np.zeros((2, sc, 2)),
+        sum_contact=np.zeros((nw, nr, 6)), max_gap=np.zeros((nw, nr)),
     )
 
 

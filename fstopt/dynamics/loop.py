@@ -198,6 +198,13 @@ class Recorder(NamedTuple):
     body_dofs: np.ndarray  # int64 (n_cars, 2): z and y global DOF (−1 absent)
     body_acc: np.ndarray  # (n_cars, 2, n_out)
     extremes: np.ndarray  # (8,): see assembly.EXTREMES
+    # sums over the current output interval, contiguous (the outputs above are strided by sample);
+    # written out as means at the interval's end
+    sum_fast: np.ndarray  # (2, n_r, fast_count): vertical, lateral
+    sum_slab: np.ndarray  # (2, slab_count, n_slab_modes): q, q'
+    sum_slab_lat: np.ndarray  # (2, slab_count, 2): [y, yaw], their rates
+    sum_contact: np.ndarray  # (n_w, n_r, 6)
+    max_gap: np.ndarray  # (n_w, n_r)
 
 
 @njit(cache=True)
@@ -600,23 +607,6 @@ def _slab_fasteners(X, V, F, T, W, spatial):
 
 
 @njit(cache=True)
-def slab_under_rails(X, T, s, j):
-    """Displacement of slab ``s`` under the rails at fastener ``j``: (left, right); with one rail both are it."""
-    sb = T.slab_offset + s * T.n_slab_modes
-    hs = 0.0
-    hd = 0.0
-    for i in range(T.slab_column_modes.size):
-        val = T.slab_shape_rows[j, i] * X[sb + T.slab_column_modes[i]]
-        if i < T.slab_n_first:
-            hs += val
-        else:
-            hd += val
-    if T.n_rails == 1:
-        return hs + hd, hs + hd
-    return hs - hd, hs + hd
-
-
-@njit(cache=True)
 def vehicle_forces(X, V, F, Veh):
     """Suspension and external forces of the vehicle (added to F)."""
     if Veh.n_dof > 0:
@@ -731,27 +721,34 @@ def wheel_state(t, X, V, T, Veh, Irr, W):
     offsets = np.empty(6, dtype=np.int64)
     n_sets = _rail_sets(T, offsets)
     _sine_table(t, T, Veh, W.sines, W.sine_table)
-    # rail displacement (and velocity) under every wheel: one matrix product over the modes
-    Q = W.rail_modal
-    n_rows = n_sets
-    unm = np.uint64(nm)
-    for i in range(n_sets):
-        qi = Q[i]
-        o = np.uint64(offsets[i])
-        for k in range(unm):
-            qi[k] = X[o + k]
+    # rail displacement (and velocity) under every wheel: matrix products over the modes
     n_vel = 0
     if Veh.rail_velocity == 1:
         # velocities of the sets the contact reads: the roll rate (the last nr sets) only if asked
         n_vel = n_sets if (n_dirs < 3 or Veh.rail_roll_rate == 1) else 2 * nr
-        for i in range(n_vel):
-            qi = Q[n_sets + i]
+    n_rows = n_sets + n_vel
+    out = W.rail_at_wheel[:n_rows]
+    o0 = offsets[0]
+    adjacent = True
+    for i in range(n_sets):
+        adjacent = adjacent and offsets[i] == o0 + i * nm
+    if adjacent:
+        # the rail blocks lie one after another in the state: read them in place
+        np.dot(X[o0: o0 + n_sets * nm].reshape(n_sets, nm), W.sine_table, W.rail_at_wheel[:n_sets])
+        if n_vel > 0:
+            np.dot(V[o0: o0 + n_vel * nm].reshape(n_vel, nm), W.sine_table, W.rail_at_wheel[n_sets:n_rows])
+    else:
+        Q = W.rail_modal
+        unm = np.uint64(nm)
+        for i in range(n_sets):
             o = np.uint64(offsets[i])
             for k in range(unm):
-                qi[k] = V[o + k]
-        n_rows = n_sets + n_vel
-    out = W.rail_at_wheel[:n_rows]
-    np.dot(Q[:n_rows], W.sine_table, out)
+                Q[i, k] = X[o + k]
+        for i in range(n_vel):
+            o = np.uint64(offsets[i])
+            for k in range(unm):
+                Q[n_sets + i, k] = V[o + k]
+        np.dot(Q[:n_rows], W.sine_table, out)
     for i in range(n_sets):
         for w in range(nw):
             W.acc[i, w] = out[i, w]
@@ -890,63 +887,112 @@ def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, 
 
 @njit(cache=True)
 def record_step(o, X, V, T, Veh, W, R, limit):
-    """Every step: interval means of the forces, the gaps, running extremes, the rail-displacement guard."""
+    """Every step: sums of the recorded forces over the interval, the gaps, running extremes, the
+    rail-displacement guard. (``o`` is kept for the signature; the sums go out in record_output.)"""
     nr = T.n_rails
     nw = Veh.n_wheelsets
-    inv_stride = 1.0 / R.stride
     ff = R.fast_first
     for r in range(nr):
         for j in range(R.fast_count):
-            R.fast_v[r, j, o] += W.fast_v[r, ff + j] * inv_stride
+            R.sum_fast[0, r, j] += W.fast_v[r, ff + j]
             if T.spatial == 1:
-                R.fast_l[r, j, o] += W.fast_l[r, ff + j] * inv_stride
+                R.sum_fast[1, r, j] += W.fast_l[r, ff + j]
     if T.support == 1 and R.slab_count > 0:
         nsm = T.n_slab_modes
         for si in range(R.slab_count):
             sb = T.slab_offset + (R.slab_first + si) * nsm
             for m in range(nsm):
-                R.slab_q[si, m, o] += X[sb + m] * inv_stride
-                R.slab_qd[si, m, o] += V[sb + m] * inv_stride
+                R.sum_slab[0, si, m] += X[sb + m]
+                R.sum_slab[1, si, m] += V[sb + m]
             if T.spatial == 1:
                 li = T.slab_lat_offset + 2 * (R.slab_first + si)
                 for a in range(2):
-                    R.slab_lat[si, a, o] += X[li + a] * inv_stride
-                    R.slab_lat_d[si, a, o] += V[li + a] * inv_stride
+                    R.sum_slab_lat[0, si, a] += X[li + a]
+                    R.sum_slab_lat[1, si, a] += V[li + a]
+    e0 = R.extremes[0]
+    e1 = R.extremes[1]
+    e6 = R.extremes[6]
     for w in range(nw):
         for r in range(nr):
             for c in range(6):
-                R.contact[w, r, c, o] += W.record[w, r, c] * inv_stride
+                R.sum_contact[w, r, c] += W.record[w, r, c]
             # separation: the contact law's normal approach (7th record column), negative when lifted
             gap = -W.record[w, r, 6]
-            if gap > R.gap[w, r, o]:
-                R.gap[w, r, o] = gap
+            if gap > R.max_gap[w, r]:
+                R.max_gap[w, r] = gap
             rw = W.rail_q[w, r, 1]
-            if rw > R.extremes[0]:
-                R.extremes[0] = rw
-            if rw < R.extremes[1]:
-                R.extremes[1] = rw
-            if abs(W.rail_q[w, r, 0]) > R.extremes[6]:
-                R.extremes[6] = abs(W.rail_q[w, r, 0])
+            e0 = max(e0, rw)
+            e1 = min(e1, rw)
+            e6 = max(e6, abs(W.rail_q[w, r, 0]))
             if not (abs(rw) < limit):
                 return 2, w, rw
+    R.extremes[0] = e0
+    R.extremes[1] = e1
+    R.extremes[6] = e6
+    e4 = R.extremes[4]
+    e5 = R.extremes[5]
     for r in range(nr):
         for j in range(T.n_fasteners):
             fv = W.fast_v[r, j]
-            if fv > R.extremes[4]:
-                R.extremes[4] = fv
-            if fv < R.extremes[5]:
-                R.extremes[5] = fv
+            e4 = max(e4, fv)
+            e5 = min(e5, fv)
+    R.extremes[4] = e4
+    R.extremes[5] = e5
     return 0, 0, 0.0
 
 
 @njit(cache=True)
+def _flush_interval(o, R):
+    """Output sample ``o``: the interval's means (and largest gap); the sums start again."""
+    inv = 1.0 / R.stride
+    for k in range(2):
+        for r in range(R.sum_fast.shape[1]):
+            for j in range(R.fast_count):
+                val = R.sum_fast[k, r, j] * inv
+                if k == 0:
+                    R.fast_v[r, j, o] = val
+                else:
+                    R.fast_l[r, j, o] = val
+    R.sum_fast[:] = 0.0
+    for si in range(R.slab_count):
+        for m in range(R.sum_slab.shape[2]):
+            R.slab_q[si, m, o] = R.sum_slab[0, si, m] * inv
+            R.slab_qd[si, m, o] = R.sum_slab[1, si, m] * inv
+        for a in range(2):
+            R.slab_lat[si, a, o] = R.sum_slab_lat[0, si, a] * inv
+            R.slab_lat_d[si, a, o] = R.sum_slab_lat[1, si, a] * inv
+    R.sum_slab[:] = 0.0
+    R.sum_slab_lat[:] = 0.0
+    for w in range(R.sum_contact.shape[0]):
+        for r in range(R.sum_contact.shape[1]):
+            for c in range(6):
+                R.contact[w, r, c, o] = R.sum_contact[w, r, c] * inv
+            R.gap[w, r, o] = R.max_gap[w, r]
+    R.sum_contact[:] = 0.0
+    R.max_gap[:] = 0.0
+
+
+@njit(cache=True, fastmath={"reassoc"})
+def _all_finite(X):
+    """True when every entry is finite: 0·x is 0 for a finite x and NaN otherwise, and the sum
+    (reassociated, so vector code; no finite-math assumption) keeps a NaN."""
+    probe = 0.0
+    for i in range(X.size):
+        probe += 0.0 * X[i]
+    return probe == 0.0
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})  # sums in vector code; no finite-math assumption
 def record_output(o, X, A, T, Veh, R, limit, x_ref):
-    """At the end of an output interval: finiteness and vehicle guards, displacement and acceleration samples."""
+    """At the end of an output interval: the interval's means, finiteness and vehicle guards,
+    displacement and acceleration samples."""
+    _flush_interval(o, R)
     nr = T.n_rails
     nm = T.n_modes
-    for i in range(X.size):
-        if not math.isfinite(X[i]):
-            return 1, i, X[i]
+    if not _all_finite(X):
+        for i in range(X.size):
+            if not math.isfinite(X[i]):
+                return 1, i, X[i]
     if Veh.n_dof > 0:
         for i in range(Veh.n_dof):
             xv = X[Veh.offset + i] - x_ref[Veh.offset + i]
@@ -972,16 +1018,32 @@ def record_output(o, X, A, T, Veh, R, limit, x_ref):
                 R.slab_disp[pi, o] = acc
         # largest slab displacement under the rails over the whole track (every third fastener:
         # the slab bends over metres, not over one spacing)
+        n_c = T.slab_column_modes.size
+        n_1 = T.slab_n_first
+        xs = np.empty(n_c)
+        last = -1
+        e2 = R.extremes[2]
+        e3 = R.extremes[3]
         for j in range(0, T.n_fasteners, 3):
             s = T.slab_of_fastener[j]
-            if s >= 0:
-                u_left, u_right = slab_under_rails(X, T, s, j)
-                for r in range(nr):
-                    u = u_left if r == 0 else u_right
-                    if u > R.extremes[2]:
-                        R.extremes[2] = u
-                    if u < R.extremes[3]:
-                        R.extremes[3] = u
+            if s < 0:
+                continue
+            if s != last:
+                sb = T.slab_offset + s * nsm
+                for i in range(n_c):
+                    xs[i] = X[sb + T.slab_column_modes[i]]
+                last = s
+            hs = 0.0
+            for i in range(n_1):
+                hs += T.slab_shape_rows[j, i] * xs[i]
+            hd = 0.0
+            for i in range(n_1, n_c):
+                hd += T.slab_shape_rows[j, i] * xs[i]
+            # under the right rail S + D, under the left S − D (with one rail D = 0)
+            e2 = max(e2, hs + hd, hs - hd if nr == 2 else hs)
+            e3 = min(e3, hs + hd, hs - hd if nr == 2 else hs)
+        R.extremes[2] = e2
+        R.extremes[3] = e3
     elif T.support == 2:
         for r in range(nr):
             for j in range(T.n_fasteners):
