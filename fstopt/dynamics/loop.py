@@ -530,10 +530,6 @@ def _slab_fasteners(X, V, F, T, W, spatial):
     u_c = np.uint64(n_c)
     u_1 = np.uint64(T.slab_n_first)
     two = nr == 2
-    lat_slab = -1
-    lat_i = 0
-    lat_f = 0.0
-    lat_m = 0.0
     for j in range(nf):
         s = T.slab_of_fastener[j]
         if s < 0:
@@ -591,31 +587,19 @@ def _slab_fasteners(X, V, F, T, W, spatial):
                 acc[ys + i] += pa[rb + i] * fs + pb[rb + i] * md
             for i in range(u_1, u_c):
                 acc[ys + i] += pa[rb + i] * fd + pb[rb + i] * ms
-            if s != lat_slab:
-                # the fasteners come slab by slab: the lateral force and yaw moment on a slab
-                # gather in two scalars, not in F (whose updates would chain through memory)
-                if lat_slab >= 0:
-                    F[lat_i] += lat_f
-                    F[lat_i + 1] += lat_m
-                lat_slab = s
-                lat_i = T.slab_lat_offset + 2 * s
-                lat_f = 0.0
-                lat_m = 0.0
+            li = T.slab_lat_offset + 2 * s
             arm = T.fastener_arm[j]
-            sl = kl * (X[lat_i] + arm * X[lat_i + 1]) + cl * (V[lat_i] + arm * V[lat_i + 1])
+            sl = kl * (X[li] + arm * X[li + 1]) + cl * (V[li] + arm * V[li + 1])
             for r in range(nr):
                 fl = W.fast_l[r, j] - sl
                 W.fast_l[r, j] = fl
-                lat_f += fl
-                lat_m += arm * fl
+                F[li] += fl
+                F[li + 1] += arm * fl
         else:
             for i in range(u_1):
                 acc[ys + i] += pa[rb + i] * fs
             for i in range(u_1, u_c):
                 acc[ys + i] += pa[rb + i] * fd
-    if lat_slab >= 0:
-        F[lat_i] += lat_f
-        F[lat_i + 1] += lat_m
     for s in range(T.n_slabs):
         sb = T.slab_offset + s * nsm
         for i in range(n_c):
@@ -834,13 +818,10 @@ def wheel_forces(t, F, T, Veh, W):
     G = W.modal_load
     np.dot(W.sine_table, P, G)
     nm = T.n_modes
-    # row by row through G (its rows are the modes): one pass over it instead of one per set
-    g = G.ravel()
-    u_sets = np.uint64(n_sets)
-    for k in range(np.uint64(nm)):
-        gk = k * u_sets
-        for i in range(n_sets):
-            F[np.uint64(offsets[i]) + k] += g[gk + np.uint64(i)]
+    for i in range(n_sets):
+        o = np.uint64(offsets[i])
+        for k in range(np.uint64(nm)):
+            F[o + k] += G[k, i]
 
 
 @njit(cache=True)
