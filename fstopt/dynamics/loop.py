@@ -55,7 +55,8 @@ from ..contact.spatial import wheel_rail_forces  # noqa: E402
 from ..track.dst import adjoint_pair, forward_pair, unfold_add  # noqa: E402
 from .wheel_contact import constant_rail_loads, vertical_contact  # noqa: E402
 
-#: The contact laws the loop is compiled with, by their index in ``VehicleArrays.law``.
+#: The contact laws the loop is compiled with, by their index in ``VehicleArrays.law``. A law whose
+#: forces depend on the rail's velocity must record ∂ξ_y/∂(rail velocity) (see _creep_jacobian).
 CONTACT_LAWS = (vertical_contact, wheel_rail_forces, constant_rail_loads)
 
 
@@ -279,7 +280,7 @@ JACOBIAN_EVERY = 4
 
 @njit(cache=True)
 def _creep_jacobian(W, Veh):
-    """∂(rail and wheel forces)/∂(rail velocity) at every contact, by one perturbed contact call.
+    """∂(rail forces)/∂(rail velocity) at every contact, by one perturbed contact call.
 
     The rail's velocity enters the contact forces only through the lateral creepage ξ_y,
     whose gradient h = ∂ξ_y/∂(rail velocity) the contact law records (columns 8–10); the

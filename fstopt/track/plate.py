@@ -173,7 +173,7 @@ def _eigh_by_width_parity(stiffness, mass, n_x: int, n_y: int):
     or antisymmetric. One solve over both sets gives the same modes, but near-coincident
     frequencies of the two families mix there at the level of the solver's accuracy (1e-9);
     solved apart they stay exact, which lets the time loop use the symmetry
-    (:func:`fstopt.dynamics.assembly.rail_pair_rows`).
+    (:func:`fstopt.dynamics.assembly.rail_pair_columns`).
     """
     parity = np.tile(np.arange(n_y) % 2, n_x)  # index (m, n) -> m * n_y + n
     values, vectors = [], []
