@@ -14,16 +14,23 @@ from fstopt.vehicle.simple import moving_force_system
 def test_loop_forces_equal_the_sparse_matrices(support, spatial):
     track = Track(preset="seed_fst", support=support, block={"preset": "rose_block"})
     tm = build_track(track, 60.0, 150, spatial=spatial)  # 100 fasteners, 150 modes (aliased)
+    system = assert_loop_forces_are_the_matrices(tm, track, seed=7)
+    M, _, _ = tm.matrices()
+    assert np.allclose(M.diagonal(), 1.0 / system.T.inv_mass)
+
+
+def assert_loop_forces_are_the_matrices(tm, track, seed):
+    """The loop's generalised forces at a random state equal −(K X + C V) of the assembled track."""
     veh = moving_force_system([0.0, 0.0], [20.0, 40.0], 1.0, n_wheels=2)  # no wheel force
     system = build_coupled(tm, veh, None, track)
-    M, C, K = tm.matrices()
-    rng = np.random.default_rng(7)
+    _, C, K = tm.matrices()
+    rng = np.random.default_rng(seed)
     X = rng.standard_normal(system.n_total) * 1e-3
     V = rng.standard_normal(system.n_total) * 1e-2
     F, _ = system.forces(0.0, X, V)
     ref = -(K @ X + C @ V)
     assert np.max(np.abs(F - ref)) < 1e-12 * np.max(np.abs(ref))
-    assert np.allclose(M.diagonal(), 1.0 / system.T.inv_mass)
+    return system
 
 
 @pytest.mark.parametrize("spatial", [False, True])
@@ -37,17 +44,9 @@ def test_loop_forces_equal_the_sparse_matrices_on_an_asymmetric_slab(spatial):
     for r, y in enumerate(tm.rail_y_m + np.array([0.13, 0.31])):  # both rails moved, by different amounts
         tm.fastener_slab_shapes[r, on] = tm.slab.shapes(local[on], y)
         tm.fastener_slab_slopes[r, on] = tm.slab.shapes(local[on], y, "y")
-    veh = moving_force_system([0.0, 0.0], [20.0, 40.0], 1.0, n_wheels=2)
-    system = build_coupled(tm, veh, None, track)
+    system = assert_loop_forces_are_the_matrices(tm, track, seed=8)
     # every mode takes a column in both groups but bounce and pitch, which do not vary across the width
     assert system.T.slab_column_modes.size == 2 * tm.n_slab_modes - 2
-    M, C, K = tm.matrices()
-    rng = np.random.default_rng(8)
-    X = rng.standard_normal(system.n_total) * 1e-3
-    V = rng.standard_normal(system.n_total) * 1e-2
-    F, _ = system.forces(0.0, X, V)
-    ref = -(K @ X + C @ V)
-    assert np.max(np.abs(F - ref)) < 1e-12 * np.max(np.abs(ref))
 
 
 def test_a_symmetric_slab_needs_one_column_per_mode():

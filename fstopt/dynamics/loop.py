@@ -493,6 +493,21 @@ def track_forces(X, V, F, T, W):
             _unfold_add(W.b[r], T.fold_index, T.fold_sign, 1.0, F[ot + r * nm: ot + (r + 1) * nm])
 
 
+@njit(cache=True, inline="always")
+def _minus_slab_side(rail_side, out, j, s_part, d_part, two):
+    """out[r, j] = rail_side[r, j] − the slab side (right rail S + D, left S − D; one rail S + D);
+    returns the results' sum and difference over the rails (right + left, right − left)."""
+    if two:
+        left = rail_side[0, j] - (s_part - d_part)
+        right = rail_side[1, j] - (s_part + d_part)
+        out[0, j] = left
+        out[1, j] = right
+        return right + left, right - left
+    only = rail_side[0, j] - (s_part + d_part)
+    out[0, j] = only
+    return only, 0.0
+
+
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def _slab_fasteners(X, V, F, T, W, spatial):
     """The slab side of every fastener: its displacement under both rails, the fastener force it
@@ -559,31 +574,9 @@ def _slab_fasteners(X, V, F, T, W, spatial):
                 hd += pa[rb + i] * sy[ys + i]
             gs = 0.0
             gd = 0.0
-        if two:
-            f0 = W.g[0, j] - (hs - hd)
-            f1 = W.g[1, j] - (hs + hd)
-            W.fast_v[0, j] = f0
-            W.fast_v[1, j] = f1
-            fs = f1 + f0
-            fd = f1 - f0
-        else:
-            f0 = W.g[0, j] - (hs + hd)
-            W.fast_v[0, j] = f0
-            fs = f0
-            fd = 0.0
+        fs, fd = _minus_slab_side(W.g, W.fast_v, j, hs, hd, two)
         if spatial:
-            if two:
-                m0 = W.fast_r[0, j] - (gs - gd)
-                m1 = W.fast_r[1, j] - (gs + gd)
-                W.fast_r[0, j] = m0
-                W.fast_r[1, j] = m1
-                ms = m1 + m0
-                md = m1 - m0
-            else:
-                m0 = W.fast_r[0, j] - (gs + gd)
-                W.fast_r[0, j] = m0
-                ms = m0
-                md = 0.0
+            ms, md = _minus_slab_side(W.fast_r, W.fast_r, j, gs, gd, two)
             for i in range(u_1):
                 acc[ys + i] += pa[rb + i] * fs + pb[rb + i] * md
             for i in range(u_1, u_c):
