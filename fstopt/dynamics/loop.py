@@ -169,7 +169,7 @@ class Work(NamedTuple):
     slab_f: np.ndarray  # (n_slabs, n_slab_modes): slab modal forces of the springs and the plate
     slab_f2: np.ndarray
     sine_table: np.ndarray  # (n_modes, n_w): sin(kθ_w) at the current instant (wheel_state → wheel_forces)
-    rail_modal: np.ndarray  # (12, n_modes): rail modal displacements, velocities (then wheel forces by mode)
+    rail_modal: np.ndarray  # (12, n_modes): rail modal displacements, velocities, copied when not adjacent in the state
     rail_at_wheel: np.ndarray  # (12, n_w)
     wheel_load: np.ndarray  # (n_w, n_sets): wheel/rail force per [dir × rail] set
     modal_load: np.ndarray  # (n_modes, n_sets): the same on the rail modes
@@ -869,7 +869,7 @@ def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, 
         evaluate((step + 1) * dt, X, V, F, T, Veh, Irr, W)
         accelerations(F, A, T, Veh)
         o = out0 + it // stride
-        status, index, value = record_step(o, X, V, T, Veh, W, R, limit)
+        status, index, value = record_step(X, V, T, Veh, W, R, limit)
         if status != 0:
             return status, step, index, value
         if (it + 1) % stride == 0:
@@ -880,9 +880,9 @@ def run_chunk(step0, n_steps, dt, psi, phi, X, V, A, A_prev, F, T, Veh, Irr, W, 
 
 
 @njit(cache=True)
-def record_step(o, X, V, T, Veh, W, R, limit):
+def record_step(X, V, T, Veh, W, R, limit):
     """Every step: sums of the recorded forces over the interval, the gaps, running extremes, the
-    rail-displacement guard. (``o`` is kept for the signature; the sums go out in record_output.)"""
+    rail-displacement guard. The sums go out as means in record_output."""
     nr = T.n_rails
     nw = Veh.n_wheelsets
     ff = R.fast_first
